@@ -1,16 +1,24 @@
 """Compiled kernels of the MODE core (:mod:`planners.mode`) and IMODEII.
 
-They do the arithmetic of one generation between the random draws, which
-stay in :mod:`planners.mode` as plain ``numpy.random.Generator`` calls (same
-calls, same order, same sizes). Every kernel performs the same
-floating-point operations in the same order as the numpy expressions they
-replace (no fastmath, so no reassociation and no fused multiply-add), and
-the sums use :func:`pairwise_sum`, the summation order of numpy's
-``add.reduce`` over a contiguous 1-d array (blocks of up to 128 with eight
-partial sums, recursive halving above). Transcendental functions (log, tan)
-are left to numpy, whose SIMD implementations may round differently from
-libm. Together this keeps the results of a seeded run bit-identical to the
-plain numpy formulation.
+They do the random draws and the arithmetic of one generation. The draws
+go through numba's support for ``numpy.random.Generator``: a kernel that
+takes the run's Generator and calls ``integers``, ``random`` and ``normal``
+on it uses numpy's own algorithms on the same bit generator, so it yields
+the same numbers as the same calls made from Python, in the same order, and
+leaves the Generator in the same state (``tests/test_mode_kernels.py``
+checks this against the plain numpy calls). ``choice`` with probabilities is
+written out as numpy does it (the cumulative sum normalised by its last
+entry, searched with side="right" for uniform draws). Every arithmetic
+kernel performs the same floating-point operations in the same order as the
+numpy expressions they replace (no fastmath, so no reassociation and no
+fused multiply-add), and the sums use :func:`pairwise_sum`, the summation
+order of numpy's ``add.reduce`` over a contiguous 1-d array (blocks of up
+to 128 with eight partial sums, recursive halving above). Transcendental
+functions (log, tan) are left to numpy, whose SIMD implementations may
+round differently from libm; this is why a generation makes two draw calls
+(before and after the tangent of the Cauchy draws of F). Together this
+keeps the results of a seeded run bit-identical to the plain numpy
+formulation.
 """
 from __future__ import annotations
 
@@ -18,7 +26,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
-           "diversity", "cauchy_arg", "cauchy_fill", "take", "warm_up"]
+           "diversity", "cauchy_arg", "cauchy_fill", "take", "draw_parameters", "draw_distinct",
+           "draw_generation", "warm_up"]
 
 _PW_BLOCK = 128
 
@@ -383,6 +392,9 @@ def warm_up() -> None:
     diversity(X, v, 1.0)
     cauchy_fill(v, v, 0.1, cauchy_arg(v), i)
     take(X, v, i, i)
+    g = np.random.default_rng(0)
+    draw_parameters(g, 2, v, v, 0.1)
+    draw_generation(g, 4, np.full(3, 1.0 / 3.0), 1, 2, 0, 1)   # N >= 3: r1, r3 need 3 distinct rows
     _warm[0] = True
 
 
@@ -420,3 +432,64 @@ def take(X, f, ids, rows):
         f2[t] = f[i]
         ids2[t] = ids[i]
     return X2, f2, ids2
+
+
+@njit(cache=True)
+def draw_parameters(rng, N, MF, MCR, cr_sigma):
+    """The first draws of a generation: memory slots, CR and the Cauchy uniforms of F.
+
+    Same numbers and order as ``r = rng.integers(H, size=N)``,
+    ``rng.normal(MCR[r], cr_sigma)``, ``rng.random(N)``. Returns CR (clipped,
+    see :func:`clip_cr`), mu_F = MF[r] and pi * (u - 0.5), the argument of
+    the tangent (left to numpy).
+    """
+    r = rng.integers(0, MF.size, size=N)
+    mcr = np.empty(N)
+    muF = np.empty(N)
+    for i in range(N):
+        mcr[i] = MCR[r[i]]
+        muF[i] = MF[r[i]]
+    draw = np.empty(N)
+    for i in range(N):
+        draw[i] = rng.normal(mcr[i], cr_sigma)
+    return clip_cr(draw, mcr), muF, cauchy_arg(rng.random(N))
+
+
+@njit(cache=True)
+def draw_distinct(rng, N, high, a1, a2, n_avoid):
+    """Indices in [0, high), one per row i, different from i and (n_avoid >= 2) a1[i],
+    (n_avoid >= 3) a2[i]; clashing rows are redrawn together, one ``integers`` call
+    per round, rows in order."""
+    r = rng.integers(0, high, size=N)
+    bad = clashes(r, a1, a2, n_avoid)
+    while bad.size:
+        new = rng.integers(0, high, size=bad.size)
+        for j in range(bad.size):
+            r[bad[j]] = new[j]
+        bad = clashes(r, a1, a2, n_avoid)
+    return r
+
+
+@njit(cache=True)
+def draw_generation(rng, N, probs, n_phi12, n_phi3, n_archive, nb):
+    """The remaining draws of a generation, in this order: the operator of every
+    individual (``rng.choice(len(probs), size=N, p=probs)``), the phi indices of
+    operators 1-2 (best ``n_phi12``) and 3 (best ``n_phi3``), r1, r3 and r2 (r2
+    from population + archive), and the crossover draws (binomial-or-exponential
+    uniforms, binomial mask uniforms (N, nb), j_rand, exponential start, and the
+    uniforms of the exponential length).
+    """
+    cdf = np.cumsum(probs)
+    cdf = cdf / cdf[-1]
+    op = np.searchsorted(cdf, rng.random(N), side="right")
+    phi12 = rng.integers(0, n_phi12, size=N)
+    phi3 = rng.integers(0, n_phi3, size=N)
+    r1 = draw_distinct(rng, N, N, phi12, phi12, 1)
+    r3 = draw_distinct(rng, N, N, r1, r1, 2)
+    r2 = draw_distinct(rng, N, N + n_archive, r1, r3, 3)
+    brand = rng.random(N)
+    mrand = rng.random((N, nb))
+    jrand = rng.integers(0, nb, size=N)
+    start = rng.integers(0, nb, size=N)
+    u = rng.random(N)
+    return op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u

@@ -9,11 +9,12 @@ bound handling, binomial/exponential crossover, operator probabilities,
 SQP local search) follow ``spec/qsmode.md``; docs/qsmode.md lists every
 choice that spec leaves open.
 
-Everything population-wide works on the whole population at once: the
-random draws are numpy ``Generator`` calls over the population (parameters,
-operators, indices, crossover), and the arithmetic between them (mutation,
-bound repair, crossover masks, selection, archive and memory updates) runs
-in the compiled kernels of :mod:`planners._mode_kernels`, which repeat the
+Everything population-wide works on the whole population at once, in the
+compiled kernels of :mod:`planners._mode_kernels`: the random draws over the
+population (parameters, operators, indices, crossover; two kernel calls per
+generation on the run's ``Generator``, the same numbers as the equivalent
+numpy calls) and the arithmetic between them (mutation, bound repair,
+crossover masks, selection, archive and memory updates), which repeats the
 plain numpy formulation's floating-point operations in the same order, so
 seeded runs give bit-identical results. Candidates are scored only through
 ``problem.evaluate`` (one call per generation), so the budget is exact.
@@ -149,35 +150,16 @@ class MODE(Planner):
     # ------------------------------------------------------------------ sampling
     def _sample_parameters(self, N: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         st, s = self.state, self.settings
-        r = rng.integers(st.MF.size, size=N)
-        mcr = st.MCR[r]
-        CR = _k.clip_cr(rng.normal(mcr, s["cr_sigma"]), mcr)   # clip to [0, 1]; 0 where mcr == -1
-        muF = st.MF[r]
+        # r ~ U{0..H-1}; CR ~ Normal(MCR[r], sigma) clipped to [0, 1] (0 where MCR[r] == -1)
+        CR, muF, arg = _k.draw_parameters(rng, N, st.MF, st.MCR, float(s["cr_sigma"]))
         gamma = s["f_gamma"]
         # F = muF + gamma * tan(pi * (U(0,1) - 0.5)), rows with F <= 0 redrawn (in row order)
         F = np.empty(N)
-        bad = _k.cauchy_fill(F, muF, gamma, np.tan(_k.cauchy_arg(rng.random(N))), np.arange(N))
+        bad = _k.cauchy_fill(F, muF, gamma, np.tan(arg), np.arange(N))
         while bad.size:
             bad = _k.cauchy_fill(F, muF, gamma, np.tan(_k.cauchy_arg(rng.random(bad.size))), bad)
         CR.sort()
         return np.minimum(F, 1.0), CR
-
-    @staticmethod
-    def _distinct(rng, N: int, high: int, a1: np.ndarray | None = None,
-                  a2: np.ndarray | None = None) -> np.ndarray:
-        """Indices in [0, high), one per row i, different from i and from a1[i], a2[i] (if given).
-
-        Clashing rows are redrawn together (one ``rng.integers`` call per round, rows in order).
-        """
-        r = rng.integers(high, size=N)
-        n_avoid = 1 + (a1 is not None) + (a2 is not None)
-        a1 = r if a1 is None else a1
-        a2 = r if a2 is None else a2
-        bad = _k.clashes(r, a1, a2, n_avoid)
-        while bad.size:
-            r[bad] = rng.integers(high, size=bad.size)
-            bad = _k.clashes(r, a1, a2, n_avoid)
-        return r
 
     def _operator_probabilities(self) -> np.ndarray:
         return self.state.probs
@@ -189,20 +171,11 @@ class MODE(Planner):
         X, f = st.X, st.f
         N = len(X)
         F, CR = self._sample_parameters(N, rng)
-        op = rng.choice(N_OPS, size=N, p=self._operator_probabilities())
+        probs = np.asarray(self._operator_probabilities(), dtype=float)
+        op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u = _k.draw_generation(
+            rng, N, probs, max(int(round(s["phi12_rate"] * N)), 1),
+            max(int(round(s["phi3_rate"] * N)), 2), len(st.archive), self.nb)
         self._last_op_counts = np.bincount(op, minlength=N_OPS)
-        phi12 = rng.integers(max(int(round(s["phi12_rate"] * N)), 1), size=N)
-        phi3 = rng.integers(max(int(round(s["phi3_rate"] * N)), 2), size=N)
-        r1 = self._distinct(rng, N, N)
-        r3 = self._distinct(rng, N, N, r1)
-        r2 = self._distinct(rng, N, N + len(st.archive), r1, r3)
-        # crossover draws (blocks: a waypoint's x and y travel together)
-        nb = self.nb
-        brand = rng.random(N)
-        mrand = rng.random((N, nb))
-        jrand = rng.integers(nb, size=N)
-        start = rng.integers(nb, size=N)
-        u = rng.random(N)
         with np.errstate(divide="ignore"):
             log_u, log_cr = np.log(u), np.log(CR)
         U = _k.make_trials(X, st.archive, F, CR, op, phi12, phi3, r1, r2, r3, problem.lb, problem.ub,

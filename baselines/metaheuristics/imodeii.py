@@ -84,8 +84,8 @@ class IMODEII(MODE):
         if self.rng.random() < s["epsilon"]:
             a = int(self.rng.integers(N_OPS))
         else:
-            q = self._Q[self._s]
-            a = int(self.rng.choice(np.flatnonzero(q == q.max())))
+            best = np.flatnonzero(self._Q[self._s] == self._Q[self._s].max())
+            a = int(best[self.rng.integers(best.size)])   # = rng.choice(best), a uniform tie-break
         self._a = a
         self.info["lead_counts"][a] += 1
         p = np.full(N_OPS, (1.0 - s["lead_prob"]) / (N_OPS - 1))

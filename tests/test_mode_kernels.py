@@ -1,0 +1,85 @@
+"""The compiled draw kernels of the MODE core give the numbers of the plain numpy calls.
+
+planners.mode draws a generation's random numbers inside numba kernels that
+take the run's Generator. The claim that seeded runs stay bit-identical to
+the plain numpy formulation rests on these kernels producing the same
+numbers, in the same order, and leaving the Generator in the same state as
+the sequence of numpy calls they replace; this file checks exactly that over
+many random population sizes, memories, probabilities and archive sizes.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planners import _mode_kernels as _k
+
+
+def _distinct_numpy(rng, N, high, a1=None, a2=None):
+    r = rng.integers(high, size=N)
+    n_avoid = 1 + (a1 is not None) + (a2 is not None)
+    a1 = r if a1 is None else a1
+    a2 = r if a2 is None else a2
+    bad = _k.clashes(r, a1, a2, n_avoid)
+    while bad.size:
+        r[bad] = rng.integers(high, size=bad.size)
+        bad = _k.clashes(r, a1, a2, n_avoid)
+    return r
+
+
+def _numpy_sequence(rng, N, MF, MCR, sigma, probs, n12, n3, n_arch, nb):
+    """The generation's draws written as plain numpy Generator calls."""
+    r = rng.integers(MF.size, size=N)
+    mcr = MCR[r]
+    CR = _k.clip_cr(rng.normal(mcr, sigma), mcr)
+    first = (CR, MF[r], np.pi * (rng.random(N) - 0.5))
+    op = rng.choice(len(probs), size=N, p=probs)
+    phi12 = rng.integers(n12, size=N)
+    phi3 = rng.integers(n3, size=N)
+    r1 = _distinct_numpy(rng, N, N)
+    r3 = _distinct_numpy(rng, N, N, r1)
+    r2 = _distinct_numpy(rng, N, N + n_arch, r1, r3)
+    rest = (op, phi12, phi3, r1, r2, r3, rng.random(N), rng.random((N, nb)),
+            rng.integers(nb, size=N), rng.integers(nb, size=N), rng.random(N))
+    return first, rest
+
+
+@pytest.mark.parametrize("block", range(4))
+def test_draw_kernels_match_numpy_calls(block):
+    meta = np.random.default_rng(1000 + block)
+    for trial in range(150):
+        N = int(meta.integers(4, 260))
+        H = int(meta.integers(1, 420))
+        nb = int(meta.integers(1, 25))
+        MF = meta.random(H)
+        MCR = meta.random(H)
+        MCR[meta.random(H) < 0.1] = -1.0          # terminal memory slots
+        probs = meta.random(3) + 0.01
+        probs /= probs.sum()
+        if trial % 4 == 0:
+            probs = np.array([0.8, 0.1, 0.1])      # IMODEII's lead-operator probabilities
+        n12 = max(int(round(0.25 * N)), 1)
+        n3 = max(int(round(0.5 * N)), 2)
+        n_arch = int(meta.integers(0, 3 * N))
+        seed = int(meta.integers(1 << 62))
+        a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+        first, rest = _numpy_sequence(a, N, MF, MCR, 0.1, probs, n12, n3, n_arch, nb)
+        got_first = _k.draw_parameters(b, N, MF, MCR, 0.1)
+        got_rest = _k.draw_generation(b, N, probs, n12, n3, n_arch, nb)
+        for want, got in zip(first + rest, got_first + got_rest):
+            assert want.shape == got.shape
+            assert np.array_equal(want, got), (trial, N, H, nb)
+        # the Generator is left in the same state
+        assert a.bit_generator.state == b.bit_generator.state
+
+
+def test_distinct_indices_avoid_their_row_and_partners():
+    rng = np.random.default_rng(5)
+    N = 7
+    r1 = _k.draw_distinct(rng, N, N, np.zeros(N, np.int64), np.zeros(N, np.int64), 1)
+    r3 = _k.draw_distinct(rng, N, N, r1, r1, 2)
+    r2 = _k.draw_distinct(rng, N, N + 3, r1, r3, 3)
+    rows = np.arange(N)
+    assert np.all(r1 != rows) and np.all(r3 != rows) and np.all(r3 != r1)
+    assert np.all(r2 != rows) and np.all(r2 != r1) and np.all(r2 != r3)
+    assert r2.max() < N + 3 and r1.min() >= 0
