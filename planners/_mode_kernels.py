@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
-           "diversity", "cauchy_arg", "cauchy_fill", "take", "draw_parameters", "draw_distinct",
+           "diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take", "draw_parameters", "draw_distinct",
            "draw_generation", "warm_up"]
 
 _PW_BLOCK = 128
@@ -355,6 +355,24 @@ def select_and_update(X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id,
 
 
 @njit(cache=True)
+def column_mean(X):
+    """``X.mean(axis=0)``: numpy reduces a C-contiguous array over axis 0 row by row
+    (sequential sums per column), then divides by the row count; a single column
+    is a contiguous 1-d reduction, summed pairwise."""
+    N, D = X.shape
+    out = np.zeros(D)
+    if D == 1:
+        out[0] = pairwise_sum(X[:, 0]) / N
+        return out
+    for i in range(N):
+        for j in range(D):
+            out[j] += X[i, j]
+    for j in range(D):
+        out[j] = out[j] / N
+    return out
+
+
+@njit(cache=True)
 def diversity(X, centre, diag):
     """mean_i ||X_i - centre|| / diag, with numpy's norm (row sums pairwise) and mean."""
     N, D = X.shape
@@ -390,6 +408,7 @@ def warm_up() -> None:
     make_trials(X, X, v, v, i, i, i, i, i, i, v, v, v, 0.5, X, i, i, v, v, 1)
     select_and_update(X, v, i, X, v, v, v, i, v, v, 0, X, 1, 0, np.zeros(3, np.int64), 3, True)
     diversity(X, v, 1.0)
+    column_mean(X)
     cauchy_fill(v, v, 0.1, cauchy_arg(v), i)
     take(X, v, i, i)
     g = np.random.default_rng(0)

@@ -83,3 +83,14 @@ def test_distinct_indices_avoid_their_row_and_partners():
     assert np.all(r1 != rows) and np.all(r3 != rows) and np.all(r3 != r1)
     assert np.all(r2 != rows) and np.all(r2 != r1) and np.all(r2 != r3)
     assert r2.max() < N + 3 and r1.min() >= 0
+
+
+def test_column_mean_is_numpy_mean_bit_for_bit():
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        N, D = int(rng.integers(1, 300)), int(rng.integers(1, 60))
+        X = rng.uniform(-1e3, 1e3, size=(N, D)) * rng.random((N, 1)) ** 3
+        assert np.array_equal(_k.column_mean(X), X.mean(axis=0))
+    for N in (17, 37, 200, 513):      # one column: numpy sums it pairwise
+        X = rng.uniform(-1e3, 1e3, size=(N, 1))
+        assert np.array_equal(_k.column_mean(X), X.mean(axis=0))

@@ -63,34 +63,43 @@ class IMODEII(MODE):
     def _diversity(self) -> float:
         """Mean distance of the population to its centroid over the bounds' diagonal."""
         X = self.state.X
-        return float(_k.diversity(X, X.mean(axis=0), self._diag))
+        return float(_k.diversity(X, _k.column_mean(X), self._diag))
 
     def _rl_state(self, improved: bool) -> int:
         d = self._diversity()
-        return 2 * int(improved) + int(d > self.settings["diversity_ratio"] * self._div0)
+        return 2 * int(improved) + int(d > self._div_threshold)
 
     def _setup(self, problem, rng) -> None:
         super()._setup(problem, rng)
+        s = self.settings
         self._diag = float(np.linalg.norm(problem.ub - problem.lb))
         self._Q = np.zeros((4, N_OPS))
         self._div0 = max(self._diversity(), 1e-300)
+        self._div_threshold = s["diversity_ratio"] * self._div0
         self._s = self._rl_state(False)
         self._a = 0
         self._best_before = float(np.min(self.state.f))
+        self._pending_rates = np.zeros(N_OPS)
         self.info["lead_counts"] = [0] * N_OPS
+        # the operator probabilities when operator a leads
+        self._lead_probs = []
+        for a in range(N_OPS):
+            p = np.full(N_OPS, (1.0 - s["lead_prob"]) / (N_OPS - 1))
+            p[a] = s["lead_prob"]
+            self._lead_probs.append(p)
 
     def _operator_probabilities(self) -> np.ndarray:
-        s = self.settings
-        if self.rng.random() < s["epsilon"]:
-            a = int(self.rng.integers(N_OPS))
+        rng = self.rng
+        if rng.random() < self.settings["epsilon"]:
+            a = int(rng.integers(N_OPS))
         else:
-            best = np.flatnonzero(self._Q[self._s] == self._Q[self._s].max())
-            a = int(best[self.rng.integers(best.size)])   # = rng.choice(best), a uniform tie-break
+            q = self._Q[self._s]
+            best = np.flatnonzero(q == q.max())
+            # = rng.choice(best), a uniform tie-break (no draw when there is no tie)
+            a = int(best[rng.integers(best.size)]) if best.size > 1 else int(best[0])
         self._a = a
         self.info["lead_counts"][a] += 1
-        p = np.full(N_OPS, (1.0 - s["lead_prob"]) / (N_OPS - 1))
-        p[a] = s["lead_prob"]
-        return p
+        return self._lead_probs[a]
 
     def _update_probs(self, rates: np.ndarray) -> None:
         """Called by the core with the operators' improvement rates (after selection)."""
@@ -101,14 +110,15 @@ class IMODEII(MODE):
         f_before_min = float(st.f.min())
         super()._generation()
         # reward: the generation's improvement rate over all children (core passes per-op rates)
-        rates = getattr(self, "_pending_rates", np.zeros(N_OPS))
-        counts = np.asarray(self._last_op_counts, float)
-        r = float((rates * counts).sum() / max(counts.sum(), 1.0))
+        rates, counts = self._pending_rates, self._last_op_counts
+        n = int(counts.sum())
+        r = float((rates * counts).sum() / max(float(n), 1.0))
         best = float(st.f.min())
         improved = best < min(self._best_before, f_before_min)
         self._best_before = best
         s2 = self._rl_state(improved)
         sa = self.settings
-        q = self._Q[self._s, self._a]
-        self._Q[self._s, self._a] = q + sa["rl_alpha"] * (r + sa["rl_gamma"] * self._Q[s2].max() - q)
+        Q = self._Q
+        q = Q[self._s, self._a]
+        Q[self._s, self._a] = q + sa["rl_alpha"] * (r + sa["rl_gamma"] * Q[s2].max() - q)
         self._s = s2
