@@ -26,7 +26,8 @@ import numpy as np
 from rp2b.grid import rasterize
 from rp2b.maps import Map
 
-__all__ = ["GridWorld", "QTable", "q_updates", "greedy_rollout", "action_steps", "resample_cells"]
+__all__ = ["GridWorld", "QTable", "q_updates", "greedy_rollout", "action_steps", "resample_cells",
+           "path_pairs", "fill_rewards", "gather_cached", "scatter_rows", "valid_transitions"]
 
 
 def action_steps(n_actions: int) -> tuple[np.ndarray, np.ndarray]:
@@ -176,6 +177,173 @@ def random_walk(occ, start, goal, steps, actions):  # pragma: no cover - compile
     return s, s2, kind, m
 
 
+# ---------------------------------------------------------------------- Mode 2 kernels
+#: columns of a packed Mode-2 transition row (float64; cells and flags are exact small integers)
+T_SX, T_SY, T_A, T_R, T_S2X, T_S2Y, T_DONE, T_VALID = range(8)
+T_COLS = 8
+
+
+@numba.njit(cache=True)
+def _cell(p, o, res, n):  # pragma: no cover - compiled
+    """Cell index of coordinate p: MATLAB round((p - o) / res), clipped to [0, n - 1]."""
+    u = (p - o) / res
+    a = abs(u)
+    r = np.floor(a)
+    if a - r >= 0.5:
+        r = r + 1.0
+    c = int(r) if u >= 0.0 else -int(r)
+    if c < 0:
+        c = 0
+    elif c > n - 1:
+        c = n - 1
+    return c
+
+
+@numba.njit(cache=True)
+def path_pairs(X, origin, res, nx, ny, start, goal, occ):  # pragma: no cover - compiled
+    """Consecutive cell pairs of the paths [start, w_1..w_nd, goal], rows of X = (x1, y1, ...).
+
+    Returns T (P, K, 8) packed rows with the cells s, s' (s' = s for a refused
+    move), done and valid filled in (action and reward left for the caller),
+    D (P*K, 2) the centre differences c(s') - c(s) before refusal (for the
+    heading of Eq. 23), kind (P*K,) 0 = move, 1 = refused (occupied s' other
+    than the goal), 2 = goal, and the flat indices of the valid moves (the
+    reward queries), in row order.
+    """
+    P = X.shape[0]
+    nd = X.shape[1] // 2
+    K = nd + 1
+    T = np.zeros((P, K, T_COLS))
+    D = np.empty((P * K, 2))
+    kind = np.empty(P * K, np.int64)
+    moves = np.empty(P * K, np.int64)
+    n_moves = 0
+    for p in range(P):
+        cx, cy = start[0], start[1]
+        for k in range(K):
+            if k < nd:
+                jx = _cell(X[p, 2 * k], origin[0], res, nx)
+                jy = _cell(X[p, 2 * k + 1], origin[1], res, ny)
+            else:
+                jx, jy = goal[0], goal[1]
+            t = p * K + k
+            D[t, 0] = (origin[0] + jx * res) - (origin[0] + cx * res)
+            D[t, 1] = (origin[1] + jy * res) - (origin[1] + cy * res)
+            valid = jx != cx or jy != cy
+            at_goal = jx == goal[0] and jy == goal[1]
+            occupied = occ[jy, jx] and not at_goal
+            kd = 2 if at_goal else (1 if occupied else 0)
+            kind[t] = kd
+            T[p, k, T_SX] = cx
+            T[p, k, T_SY] = cy
+            if occupied:
+                T[p, k, T_S2X] = cx
+                T[p, k, T_S2Y] = cy
+            else:
+                T[p, k, T_S2X] = jx
+                T[p, k, T_S2Y] = jy
+            T[p, k, T_DONE] = 1.0 if at_goal else 0.0
+            T[p, k, T_VALID] = 1.0 if valid else 0.0
+            if valid and kd == 0:
+                moves[n_moves] = t
+                n_moves += 1
+            cx, cy = jx, jy
+    return T, D, kind, moves[:n_moves]
+
+
+@numba.njit(cache=True)
+def fill_rewards(T, kind, actions, moves, seg, origin, res, goal_xy, goal_reward, refused,
+                 floor):  # pragma: no cover - compiled
+    """Actions and rewards into the packed rows T (P, K, 8) (Eqs. 16-18).
+
+    A valid move gets max(-(|c(s') - goal| + seg), floor), seg its reward
+    query; a refused move max(refused, floor); reaching the goal
+    ``goal_reward``; a pair within one cell (not a transition) 0.
+    """
+    P, K = T.shape[0], T.shape[1]
+    r_ref = refused if refused > floor else floor
+    for t in range(P * K):
+        p, k = t // K, t % K
+        T[p, k, T_A] = actions[t]
+        if T[p, k, T_VALID] == 0.0:
+            T[p, k, T_R] = 0.0
+        elif kind[t] == 1:
+            T[p, k, T_R] = r_ref
+        elif kind[t] == 2:
+            T[p, k, T_R] = goal_reward
+    for m in range(moves.size):
+        t = moves[m]
+        p, k = t // K, t % K
+        bx = origin[0] + T[p, k, T_S2X] * res - goal_xy[0]
+        by = origin[1] + T[p, k, T_S2Y] * res - goal_xy[1]
+        r = -(np.sqrt(bx * bx + by * by) + seg[m])
+        T[p, k, T_R] = r if r > floor or r != r else floor
+
+
+@numba.njit(cache=True)
+def gather_cached(ids, cache_ids, cache_T, K):  # pragma: no cover - compiled
+    """Rows of the cache (ids sorted ascending) for the individuals ``ids``.
+
+    Returns T (P, K, 8) with the cached rows filled in and the positions of
+    the individuals not in the cache (to be computed).
+    """
+    P = ids.size
+    T = np.zeros((P, K, T_COLS))
+    miss = np.empty(P, np.int64)
+    n_miss = 0
+    C = cache_ids.size
+    for i in range(P):
+        j = np.searchsorted(cache_ids, ids[i])
+        if j < C and cache_ids[j] == ids[i]:
+            for k in range(K):
+                for c in range(T_COLS):
+                    T[i, k, c] = cache_T[j, k, c]
+        else:
+            miss[n_miss] = i
+            n_miss += 1
+    return T, miss[:n_miss]
+
+
+@numba.njit(cache=True)
+def scatter_rows(T, rows, new):  # pragma: no cover - compiled
+    """T[rows[i]] = new[i]."""
+    K = T.shape[1]
+    for i in range(rows.size):
+        for k in range(K):
+            for c in range(T_COLS):
+                T[rows[i], k, c] = new[i, k, c]
+
+
+@numba.njit(cache=True)
+def valid_transitions(T):  # pragma: no cover - compiled
+    """The valid transitions of the packed rows, in population then pair order:
+    s (n, 2), a (n,), r (n,), s' (n, 2), done (n,)."""
+    P, K = T.shape[0], T.shape[1]
+    n = 0
+    for p in range(P):
+        for k in range(K):
+            if T[p, k, T_VALID] != 0.0:
+                n += 1
+    s = np.empty((n, 2), np.int64)
+    s2 = np.empty((n, 2), np.int64)
+    a = np.empty(n, np.int64)
+    r = np.empty(n)
+    done = np.empty(n, np.bool_)
+    i = 0
+    for p in range(P):
+        for k in range(K):
+            if T[p, k, T_VALID] != 0.0:
+                s[i, 0] = int(T[p, k, T_SX])
+                s[i, 1] = int(T[p, k, T_SY])
+                a[i] = int(T[p, k, T_A])
+                r[i] = T[p, k, T_R]
+                s2[i, 0] = int(T[p, k, T_S2X])
+                s2[i, 1] = int(T[p, k, T_S2Y])
+                done[i] = T[p, k, T_DONE] != 0.0
+                i += 1
+    return s, a, r, s2, done
+
+
 def resample_cells(points: np.ndarray, nd: int, fallback: np.ndarray) -> np.ndarray:
     """nd waypoints by linear interpolation along the visit order of ``points`` (K, 2)."""
     K = len(points)
@@ -257,37 +425,36 @@ class GridWorld:
         r = self.rewards(problem, s, s2, kind)
         return s, acts, r, s2, kind == 2
 
-    def path_transitions(self, X: np.ndarray):
-        """Mode 2 transitions of the paths X (P, 2*nd), padded to (P, nd + 1), with rewards.
+    def packed_transitions(self, X: np.ndarray) -> np.ndarray:
+        """Mode 2 transitions of the paths X (P, 2*nd) as packed rows T (P, nd + 1, 8).
 
         For each path [start, w1..wnd, goal] and each pair of consecutive
         points: s = cell(w_i), s' = cell(w_{i+1}), a = the action nearest to
         the heading atan2(dy, dx) (Eq. 23). Pairs within one cell are not
-        transitions (``valid`` false); an occupied s' other than the goal is
-        a refused move (s' = s). The rewards of all moves are one batched
-        reward query. Returns s, a, r, s2, done, valid.
+        transitions (``valid`` 0); an occupied s' other than the goal is a
+        refused move (s' = s). The rewards of all moves are one batched
+        reward query. Columns: see ``T_SX`` .. ``T_VALID``.
         """
-        P = X.shape[0]
-        W = X.reshape(P, -1, 2)
-        cells = self.cells(W.reshape(-1, 2)).reshape(P, -1, 2)
-        st = np.broadcast_to(self.start, (P, 1, 2))
-        gl = np.broadcast_to(self.goal, (P, 1, 2))
-        C = np.concatenate([st, cells, gl], axis=1)
-        s = C[:, :-1].reshape(-1, 2)
-        s2 = C[:, 1:].reshape(-1, 2)
-        K = C.shape[1] - 1
-        valid = np.any(s != s2, axis=1)
-        a = self.nearest_action(self.centers(s2) - self.centers(s))
-        at_goal = np.all(s2 == self.goal, axis=1)
-        occupied = self.occ[s2[:, 1], s2[:, 0]] & ~at_goal
-        kind = np.where(at_goal, 2, np.where(occupied, 1, 0))
-        s2 = np.where(occupied[:, None], s, s2)
-        kind_q = np.where(valid, kind, 3)  # 3 = no transition, no query
-        r = np.zeros(len(s))
-        q = kind_q != 3
-        r[q] = self.rewards(problem=self._problem, s=s[q], s2=s2[q], kind=kind_q[q])
-        return (s.reshape(P, K, 2), a.reshape(P, K), r.reshape(P, K), s2.reshape(P, K, 2),
-                (kind == 2).reshape(P, K), valid.reshape(P, K))
+        X = np.ascontiguousarray(X, dtype=float)
+        T, D, kind, moves = path_pairs(X, self.origin, self.res, self.nx, self.ny, self.start,
+                                       self.goal, self.occ)
+        actions = self.nearest_action(D)       # arctan2 stays numpy's
+        if moves.size:
+            flatT = T.reshape(-1, T_COLS)
+            A = self.centers(flatT[moves][:, [T_SX, T_SY]])
+            B = self.centers(flatT[moves][:, [T_S2X, T_S2Y]])
+            seg = np.ascontiguousarray(self._problem.segment_costs(A, B), dtype=float)
+        else:
+            seg = np.empty(0)
+        fill_rewards(T, kind, actions, moves, seg, self.origin, self.res, self.goal_xy,
+                     self.goal_reward, self.refused_reward, self.reward_floor)
+        return T
+
+    def path_transitions(self, X: np.ndarray):
+        """:meth:`packed_transitions` unpacked: s, a, r, s2, done, valid, each (P, nd + 1[, 2])."""
+        T = self.packed_transitions(X)
+        return (T[..., [T_SX, T_SY]].astype(np.int64), T[..., T_A].astype(np.int64), T[..., T_R].copy(),
+                T[..., [T_S2X, T_S2Y]].astype(np.int64), T[..., T_DONE] != 0, T[..., T_VALID] != 0)
 
     def rollout_waypoints(self, table: np.ndarray, nd: int, c2_max: int) -> tuple[np.ndarray | None, int]:
         """Algorithm 3 on a (ny, nx, n_a) table: nd waypoints, or None if the goal was not reached."""

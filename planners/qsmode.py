@@ -26,7 +26,7 @@ from rp2b.problem import Problem
 from rp2b.registry import register
 
 from .mode import MODE
-from .qlearning import GridWorld, QTable
+from .qlearning import GridWorld, QTable, gather_cached, scatter_rows, valid_transitions
 
 __all__ = ["QSMODE", "DQSMODE"]
 
@@ -92,28 +92,26 @@ class QSMODE(MODE):
         return self.world.rollout_waypoints(self.agent.table(), self.problem.nd, self.settings["c2_max"])
 
     def _mode2_transitions(self):
-        """Mode-2 transitions of the whole population, in population order."""
+        """Mode-2 transitions of the whole population, in population order.
+
+        With ``reward_cache`` the packed transition rows of every individual
+        are kept by id, so only individuals new since the last Mode-2 phase
+        are turned into transitions and reward queries.
+        """
         st = self.state
         X, ids = st.X, st.ids
+        world = self.world
         c = self._cache
         if not self.settings["reward_cache"] or c is None:
-            parts = self.world.path_transitions(X)
+            T = world.packed_transitions(X)
         else:
-            j = np.minimum(np.searchsorted(c[0], ids), len(c[0]) - 1)
-            hit = c[0][j] == ids
-            miss = ~hit
-            parts = [np.empty((len(X),) + arr.shape[1:], arr.dtype) for arr in c[1:]]
-            for dst, src in zip(parts, c[1:]):
-                dst[hit] = src[j[hit]]
-            if miss.any():
-                new = self.world.path_transitions(X[miss])
-                for dst, src in zip(parts, new):
-                    dst[miss] = src
+            T, miss = gather_cached(ids, c[0], c[1], self.problem.nd + 1)
+            if miss.size:
+                scatter_rows(T, miss, world.packed_transitions(X[miss]))
         if self.settings["reward_cache"]:
             order = np.argsort(ids)
-            self._cache = (ids[order],) + tuple(p[order] for p in parts)
-        s, a, r, s2, done, valid = parts
-        return s[valid], a[valid], r[valid], s2[valid], done[valid]
+            self._cache = (ids[order], T[order])
+        return valid_transitions(T)
 
     def _after_generation(self) -> None:
         t0 = time.perf_counter()
