@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import torch
 from torch import nn
+from torch.nn import functional as F
 
 from .qlearning import GridWorld
 
@@ -38,7 +40,12 @@ class QNetwork(nn.Module):
                                  nn.Linear(nh2, n_actions))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)
+        # the layers of self.net applied as functions (the same operations, without
+        # the per-module call overhead of nn.Sequential)
+        l1, l2, l3 = self.net[0], self.net[2], self.net[4]
+        h = torch.relu(F.linear(x, l1.weight, l1.bias))
+        h = torch.relu(F.linear(h, l2.weight, l2.bias))
+        return F.linear(h, l3.weight, l3.bias)
 
 
 class ReplayMemory:
@@ -86,6 +93,27 @@ class ReplayMemory:
         self.size, self.pos = int(d["size"]), int(d["pos"])
 
 
+@numba.njit(cache=True)
+def push_scaled(S, A, R, S2, D, pos, s, a, r, s2, done, origin, res, lo, span):  # pragma: no cover
+    """Write transitions into the ring buffers from ``pos`` on (wrapping around).
+
+    The cell centres origin + cell * res are scaled to [-1, 1] as
+    ``2 (p - lo) / span - 1`` in float64 and stored as float32, the same
+    operations as :meth:`DQNAgent.scale`.
+    """
+    cap = S.shape[0]
+    for t in range(a.size):
+        i = (pos + t) % cap
+        for c in range(2):
+            p = origin[c] + s[t, c] * res
+            S[i, c] = np.float32(2.0 * (p - lo[c]) / span[c] - 1.0)
+            q = origin[c] + s2[t, c] * res
+            S2[i, c] = np.float32(2.0 * (q - lo[c]) / span[c] - 1.0)
+        A[i] = a[t]
+        R[i] = np.float32(r[t])
+        D[i] = np.float32(1.0) if done[t] else np.float32(0.0)
+
+
 class DQNAgent:
     """Main and target Q-networks, replay memory and the training step of Algorithm 1."""
 
@@ -126,9 +154,18 @@ class DQNAgent:
                 pt.copy_(pm)
 
     def remember(self, s, a, r, s2, done) -> None:
-        w = self.world
-        self.memory.push(self.scale(w.centers(s)), np.asarray(a, np.int64), np.asarray(r, np.float32),
-                         self.scale(w.centers(s2)), np.asarray(done, np.float32))
+        """Push transitions with cells s, s2 (their centres scaled as :meth:`scale` does)."""
+        n = len(a)
+        if n == 0:
+            return
+        w, m = self.world, self.memory
+        k = min(n, m.capacity)          # only the newest transitions survive anyway
+        push_scaled(m.S, m.A, m.R, m.S2, m.D, m.pos,
+                    np.ascontiguousarray(s[-k:], np.int64), np.ascontiguousarray(a[-k:], np.int64),
+                    np.ascontiguousarray(r[-k:], np.float64), np.ascontiguousarray(s2[-k:], np.int64),
+                    np.ascontiguousarray(done[-k:], np.bool_), w.origin, w.res, self._lo, self._span)
+        m.pos = int((m.pos + k) % m.capacity)
+        m.size = min(m.size + k, m.capacity)
 
     def loss_on(self, idx: np.ndarray) -> torch.Tensor:
         m = self.memory
@@ -167,9 +204,8 @@ class DQNAgent:
         from .qlearning import greedy_rollout_mlp
         w = self.world
         lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
-        P = [t for l in lin for t in (l.weight.detach().numpy().T.astype(np.float64),
-                                      l.bias.detach().numpy().astype(np.float64))]
-        out, n, ok = greedy_rollout_mlp(*[np.ascontiguousarray(p) for p in P], self._lo, self._span,
+        P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views
+        out, n, ok = greedy_rollout_mlp(*P, self._lo, self._span,
                                         w.origin, w.res, w.occ, w.start, w.goal, w.steps, int(c2_max))
         return w.waypoints_of(out, n, ok, nd)
 

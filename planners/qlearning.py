@@ -97,33 +97,34 @@ def greedy_rollout_mlp(W1, b1, W2, b2, W3, b3, lo, span, origin, res, occ, start
                        max_steps):  # pragma: no cover - compiled
     """Algorithm 3 on a ReLU network Q(x, y) (DQSMODE), evaluated only at the visited cells.
 
-    W* are (in, out) weight matrices; the input is the cell centre scaled
-    to [-1, 1] by ``lo``/``span``. Same contract as :func:`greedy_rollout`.
+    W* are the layers' (out, in) weight matrices as torch stores them (float32
+    or float64; the arithmetic is float64); the input is the cell centre
+    scaled to [-1, 1] by ``lo``/``span``. Same contract as :func:`greedy_rollout`.
     """
     ny, nx = occ.shape
-    na = W3.shape[1]
+    na = W3.shape[0]
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
-    h1 = np.empty(W1.shape[1])
-    h2 = np.empty(W2.shape[1])
+    h1 = np.empty(W1.shape[0])
+    h2 = np.empty(W2.shape[0])
     n = 0
     for _ in range(max_steps):
         x0 = 2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0
         x1 = 2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0
-        for j in range(W1.shape[1]):
-            v = b1[j] + x0 * W1[0, j] + x1 * W1[1, j]
+        for j in range(W1.shape[0]):
+            v = float(b1[j]) + x0 * float(W1[j, 0]) + x1 * float(W1[j, 1])
             h1[j] = v if v > 0.0 else 0.0
-        for j in range(W2.shape[1]):
-            v = b2[j]
-            for i in range(W2.shape[0]):
-                v += h1[i] * W2[i, j]
+        for j in range(W2.shape[0]):
+            v = float(b2[j])
+            for i in range(W2.shape[1]):
+                v += h1[i] * float(W2[j, i])
             h2[j] = v if v > 0.0 else 0.0
         best = 0
         bv = -np.inf
         for b in range(na):
-            v = b3[b]
-            for i in range(W3.shape[0]):
-                v += h2[i] * W3[i, b]
+            v = float(b3[b])
+            for i in range(W3.shape[1]):
+                v += h2[i] * float(W3[b, i])
             if v > bv:
                 bv = v
                 best = b
