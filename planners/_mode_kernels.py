@@ -27,7 +27,7 @@ from numba import njit
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
            "diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take", "draw_parameters", "draw_distinct",
-           "draw_generation", "warm_up"]
+           "draw_generation", "clip_box", "fd_rows", "warm_up"]
 
 _PW_BLOCK = 128
 
@@ -411,6 +411,8 @@ def warm_up() -> None:
     column_mean(X)
     cauchy_fill(v, v, 0.1, cauchy_arg(v), i)
     take(X, v, i, i)
+    clip_box(v, v, v)
+    fd_rows(v, v, 1e-8)
     g = np.random.default_rng(0)
     draw_parameters(g, 2, v, v, 0.1)
     draw_generation(g, 4, np.full(3, 1.0 / 3.0), 1, 2, 0, 1)   # N >= 3: r1, r3 need 3 distinct rows
@@ -512,3 +514,34 @@ def draw_generation(rng, N, probs, n_phi12, n_phi3, n_archive, nb):
     start = rng.integers(0, nb, size=N)
     u = rng.random(N)
     return op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u
+
+
+@njit(cache=True)
+def clip_box(x, lb, ub):
+    """``np.clip(x, lb, ub)`` for 1-d arrays (NaN stays NaN)."""
+    out = np.empty(x.size)
+    for i in range(x.size):
+        v = x[i]
+        if v < lb[i]:
+            v = lb[i]
+        if v > ub[i]:
+            v = ub[i]
+        out[i] = v
+    return out
+
+
+@njit(cache=True)
+def fd_rows(x, ub, step):
+    """Forward-difference points of the local search: h = step * max(1, |x|), negated
+    where x + h would pass ub, and rows = x[None, :] + diag(h) (as numpy adds them)."""
+    n = x.size
+    h = np.empty(n)
+    for i in range(n):
+        a = abs(x[i])
+        hi = step * (a if a > 1.0 else 1.0)
+        h[i] = -hi if x[i] + hi > ub[i] else hi
+    rows = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            rows[i, j] = x[j] + (h[i] if i == j else 0.0)
+    return h, rows

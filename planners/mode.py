@@ -251,13 +251,13 @@ class MODE(Planner):
             used[0] += len(rows)
             self.info["ls_fes"] += len(rows)
             vals = problem.evaluate(rows)
-            i = int(np.argmin(vals))
+            i = int(np.argmin(vals)) if len(vals) > 1 else 0
             if vals[i] < best[1]:
                 best[0], best[1] = rows[i].copy(), float(vals[i])
             return vals
 
         def fun(x):
-            x = np.clip(x, lb, ub)
+            x = _k.clip_box(x, lb, ub)
             key = x.tobytes()
             if key not in cache:
                 cache.clear()
@@ -265,11 +265,8 @@ class MODE(Planner):
             return cache[key]
 
         def jac(x):
-            x = np.clip(x, lb, ub)
-            h = s["ls_fd_step"] * np.maximum(1.0, np.abs(x))
-            up = x + h > ub
-            h = np.where(up, -h, h)
-            rows = x[None, :] + np.diag(h)
+            x = _k.clip_box(x, lb, ub)
+            h, rows = _k.fd_rows(x, ub, float(s["ls_fd_step"]))
             f0x = cache.get(x.tobytes())
             if f0x is None:
                 vals = charge(np.vstack([x[None], rows]))

@@ -94,3 +94,22 @@ def test_column_mean_is_numpy_mean_bit_for_bit():
     for N in (17, 37, 200, 513):      # one column: numpy sums it pairwise
         X = rng.uniform(-1e3, 1e3, size=(N, 1))
         assert np.array_equal(_k.column_mean(X), X.mean(axis=0))
+
+
+def test_local_search_helpers_match_numpy():
+    rng = np.random.default_rng(2)
+    for _ in range(100):
+        n = int(rng.integers(1, 50))
+        lb, ub = -rng.random(n) * 5, rng.random(n) * 5
+        x = rng.normal(0, 4, n)
+        x[rng.random(n) < 0.1] = -0.0
+        assert np.array_equal(_k.clip_box(x, lb, ub), np.clip(x, lb, ub))
+        xc = np.clip(x, lb, ub)
+        at = rng.random(n) < 0.2
+        xc[at] = ub[at]                                  # some at the upper bound: h flips sign
+        step = 1.4901161193847656e-08
+        h = step * np.maximum(1.0, np.abs(xc))
+        h = np.where(xc + h > ub, -h, h)
+        rows = xc[None, :] + np.diag(h)
+        got_h, got_rows = _k.fd_rows(xc, ub, step)
+        assert np.array_equal(got_h, h) and np.array_equal(got_rows, rows)
