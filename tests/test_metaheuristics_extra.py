@@ -282,15 +282,49 @@ def test_cmaes_exact_budget_with_its_lambda():
 
 def test_cmaes_box_map_is_cmas_bound_transform():
     import cma
+    from cma.transformations import BoxConstraintsLinQuadTransformation
+
     algo, p = start("CMAES", dim=6, lo=-2.0, hi=3.0)
     G = np.random.default_rng(0).normal(0.5, 4.0, (algo.params["popsize"], 6))
     Y = algo.to_box(G)
     bt = cma.BoundTransform([p.lb.tolist(), p.ub.tolist()])
     expected = np.array([bt.repair(g) for g in G])
-    assert np.allclose(Y, expected)
+    assert np.array_equal(Y, expected)
     assert np.all(Y >= p.lb) and np.all(Y <= p.ub)
     inside = np.all((G > -1.5) & (G < 2.5), axis=1)   # identity well inside the box
-    assert np.allclose(Y[inside], G[inside])
+    assert np.array_equal(Y[inside], G[inside])
+
+    # many dimensions, bounds of all sizes and offsets, points up to
+    # thousands of periods away on both sides: the same bits as cma's own
+    # transformation (given the flattened population and tiled bounds)
+    from baselines.metaheuristics.cmaes import LinQuadBox
+    rng = np.random.default_rng(1)
+    n, lam = 57, 15
+    lb = rng.normal(0.0, 1.0, n) * rng.choice([0.0, 0.3, 1.0, 20.0, 1e4], n)
+    ub = lb + rng.choice([1e-6, 0.01, 1.0, 2.0, 30.0, 1e5], n) * rng.uniform(0.5, 2.0, n)
+    box = LinQuadBox(lb, ub)
+    w, al, au = ub - lb, box.al, box.au
+    period = 2 * (w + al + au)
+    assert np.array_equal(al, np.minimum(w / 2, np.maximum(1.0, np.abs(lb)) / 20))
+    k = rng.integers(-3000, 3000, (lam, n)) * rng.choice([0, 1], (lam, n), p=[0.2, 0.8])
+    G = lb + w * rng.uniform(-1.0, 2.0, (lam, n)) + k * period        # shifted by k periods
+    G[:3] += rng.normal(0.0, 1e3, (3, n)) * period
+    G[3], G[4], G[5], G[6] = lb, ub, lb - al, ub + au                 # seams of the map
+    G[7], G[8] = box.far_lo, box.far_hi
+    G[9], G[10] = np.nextafter(box.far_lo, -np.inf), np.nextafter(box.far_hi, np.inf)
+    G[11], G[12] = lb + al, ub - au
+    seam = box.far_lo + rng.integers(-3000, 3000, n) * period      # period seams, where the
+    G[13], G[14] = seam, np.nextafter(seam, -np.inf)               # floor is set by round-off
+    tf = BoxConstraintsLinQuadTransformation(np.stack([np.tile(lb, lam), np.tile(ub, lam)], 1).tolist())
+    expected = np.asarray(tf(G.ravel().copy()), dtype=float).reshape(G.shape)
+    G0 = G.copy()
+    Y = box(G)
+    assert np.array_equal(G, G0)                                       # input not modified
+    assert np.array_equal(Y, expected)
+    assert np.all(Y >= lb) and np.all(Y <= ub)
+    assert np.array_equal(box(list(G)), Y) and np.array_equal(box(G[4]), Y[4])
+    # periodic: k whole periods away gives the point itself (up to the shift's round-off)
+    assert np.allclose(box(lb + 0.3 * w + 7 * period), box(lb + 0.3 * w), rtol=0, atol=1e-9 * np.max(period))
 
 
 def test_cmaes_restarts_after_convergence():
@@ -300,3 +334,24 @@ def test_cmaes_restarts_after_convergence():
     with pytest.raises(BudgetExhausted):
         algo.solve(p, np.random.default_rng(0))
     assert p.fes == 3000 and algo.info["restarts"] >= 1 and p.best_cost < 1e-10
+
+
+def test_cmaes_run_tells_cma_its_own_genotypes_and_never_calls_cmas_map(monkeypatch):
+    from cma.transformations import BoxConstraintsLinQuadTransformation
+
+    def forbidden(self, *args, **kwargs):
+        raise AssertionError("cma's box transformation called during the run")
+
+    monkeypatch.setattr(BoxConstraintsLinQuadTransformation, "__call__", forbidden)
+    monkeypatch.setattr(BoxConstraintsLinQuadTransformation, "transform", forbidden)
+    algo, p = start("CMAES", dim=5, lo=-1.0, hi=1.0, max_fes=10**6)
+    asked, told = [], []
+    ask, tell = algo.es.ask, algo.es.tell
+    algo.es.ask = lambda *a, **k: asked.append(ask(*a, **k)) or asked[-1]
+    algo.es.tell = lambda sols, fv, *a, **k: told.append((sols, fv)) or tell(sols, fv, *a, **k)
+    for _ in range(20):
+        X, f = step(algo, p)
+        sols, fv = told[-1]
+        assert sols is asked[-1]                   # the very arrays cma produced
+        assert np.array_equal(X, algo.to_box(np.array(sols))) and fv == f.tolist()
+    assert len(asked) == len(told) == 20

@@ -21,11 +21,21 @@ c_cov = 2/(n + sqrt 2)^2), n the search dimension. These are mapped onto
   ``damps`` of cma's CSA step-size adaptation object (``es.adapt_sigma``).
 
 Bounds: the ES searches an unbounded genotype space and every candidate is
-mapped into the box by cma's own periodic linear-quadratic box
-transformation (``cma.transformations.BoxConstraintsLinQuadTransformation``,
-the map behind cma's ``BoundTransform`` boundary handler), applied to the
-whole population at once; the mapped points are scored and cma is told the
-genotypes with those costs.
+mapped into the box by :class:`LinQuadBox`, our implementation of cma's
+periodic linear-quadratic box map (the map of
+``cma.transformations.BoxConstraintsLinQuadTransformation``, behind cma's
+``BoundTransform`` boundary handler, with cma's default margin widths
+``margin_width2``): the identity on [lb + al, ub - au], quadratic on
+[lb - al, lb + al] and [ub - au, ub + au] with al = min((ub - lb)/2,
+max(1, |lb|)/20) and au likewise with ub, mirrored at lb - al and ub + au
+and periodic beyond (period 2 (ub - lb + al + au)). It does the
+same floating-point operations in the same order as cma's transformation,
+so the points are bit-identical to cma's (the tests compare the two, far
+outside the box too); it maps the (lambda, n) population in one compiled
+(numba) pass with per-coordinate constants computed once in ``setup``, and
+the run never calls cma's transformation. The mapped points are
+scored and cma is told the genotypes it produced (the very arrays of its
+``ask``) with those costs.
 
 Start: mean uniform in the box, sigma0 = 0.3 (ub - lb) per coordinate
 (``CMA_stds``). Random numbers come from the run's Generator (cma's ``randn``
@@ -41,6 +51,7 @@ import math
 import warnings
 
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
@@ -48,7 +59,98 @@ from rp2b.registry import register
 
 from ._common import clip
 
-__all__ = ["CMAES", "cmaes_parameters"]
+__all__ = ["CMAES", "LinQuadBox", "cmaes_parameters"]
+
+
+class LinQuadBox:
+    """cma's periodic linear-quadratic box map over a whole population at once.
+
+    The map of ``cma.transformations.BoxConstraintsLinQuadTransformation``
+    (cma 4.6.0, default margin widths), coordinate-wise for finite bounds
+    lb < ub, with w = ub - lb, al = min(w/2, max(1, |lb|)/20) and
+    au = min(w/2, max(1, |ub|)/20), applied in this order:
+
+    1. shift by whole periods r = 2 (w + al + au) into [s, s + r),
+       s = lb - 2 al - w/2, where y < s or y > ub + 2 au + w/2;
+    2. mirror at ub + au where y > ub + au;
+    3. mirror at lb - al where y < lb - al;
+    4. y = lb + (y - (lb - al))^2 / (4 al) where y < lb + al;
+    5. y = ub - (y - (ub + au))^2 / (4 au) where y > ub - au;
+
+    the identity elsewhere. Each step is written with the same operations as
+    cma's, and the constants are computed with cma's expressions, so the
+    result equals cma's bit for bit. Calling it maps genotypes of shape
+    (..., n) (an array or a list of rows; a new array is returned, the input
+    is not modified). The constants are computed once per box; the map runs
+    in one compiled pass over the population (cma's own version makes about
+    25 masked numpy calls per population, which cost more than the
+    arithmetic at lambda x n = 15 x 40).
+
+    >>> box = LinQuadBox(np.array([0.0]), np.array([10.0]))
+    >>> box.al.tolist(), box.au.tolist(), box.period.tolist()
+    ([0.05], [0.5], [21.1])
+    >>> box(np.array([[5.0], [-0.05], [10.5], [-0.5], [5.0 + 21.1]])).ravel().tolist()
+    [5.0, 0.0, 10.0, 0.4, 5.0]
+    """
+
+    def __init__(self, lb: np.ndarray, ub: np.ndarray) -> None:
+        lb = np.array(lb, dtype=float).ravel()
+        ub = np.array(ub, dtype=float).ravel()
+        if lb.shape != ub.shape or not (np.all(np.isfinite(lb)) and np.all(np.isfinite(ub))):
+            raise ValueError("LinQuadBox needs finite bounds lb, ub of the same length")
+        if np.any(lb >= ub):
+            raise ValueError("LinQuadBox needs lb < ub in every coordinate")
+        w = ub - lb
+        al = np.minimum(w / 2, np.maximum(1.0, np.abs(lb)) / 20)   # cma's margin_width2
+        au = np.minimum(w / 2, np.maximum(1.0, np.abs(ub)) / 20)
+        self.lb, self.ub, self.al, self.au = lb, ub, al, au
+        self.far_lo = lb - 2 * al - w / 2.0        # = the start s of a period
+        self.far_hi = ub + 2 * au + w / 2.0
+        self.period = 2 * (ub - lb + al + au)
+        self.mirror_lo = lb - al                   # the quadratic's vertex below lb
+        self.mirror_hi = ub + au
+        self.lin_lo = lb + al                      # the identity on [lin_lo, lin_hi]
+        self.lin_hi = ub - au
+
+        # one row per constant, so the kernel reads them column by column
+        self._consts = np.ascontiguousarray(np.stack([
+            self.far_lo, self.far_hi, self.period, self.mirror_lo, self.mirror_hi,
+            self.lin_lo, self.lin_hi, lb, ub, al, au]))
+
+    def __call__(self, G) -> np.ndarray:
+        y = np.array(G, dtype=float, order="C")    # a copy, mapped in place
+        if y.shape[-1] != self.lb.size:
+            raise ValueError(f"LinQuadBox for n = {self.lb.size} got shape {y.shape}")
+        _linquad_inplace(y.reshape(-1, self.lb.size), self._consts)
+        return y
+
+
+@njit(cache=True)
+def _linquad_inplace(Y: np.ndarray, C: np.ndarray) -> None:
+    """Steps 1-5 of :class:`LinQuadBox` on every entry of Y (rows x n), in place;
+    C holds the per-coordinate constants (see ``LinQuadBox.__init__``). The
+    scalar operations are cma's, in cma's order (no fastmath, so no
+    reassociation or fused multiply-add)."""
+    rows, n = Y.shape
+    for j in range(n):
+        far_lo, far_hi, r = C[0, j], C[1, j], C[2, j]
+        mirror_lo, mirror_hi, lin_lo, lin_hi = C[3, j], C[4, j], C[5, j], C[6, j]
+        lb, ub, al, au = C[7, j], C[8, j], C[9, j], C[10, j]
+        for i in range(rows):
+            y = Y[i, j]
+            if y < far_lo or y > far_hi:
+                y -= r * ((y - far_lo) // r)        # whole periods
+            if y > mirror_hi:
+                y -= 2 * (y - ub - au)
+            if y < mirror_lo:
+                y += 2 * (mirror_lo - y)
+            if y < lin_lo:
+                d = y - mirror_lo
+                y = lb + d * d / 4 / al
+            if y > lin_hi:
+                d = y - mirror_hi
+                y = ub - d * d / 4 / au
+            Y[i, j] = y
 
 
 def cmaes_parameters(n: int, settings: dict) -> dict:
@@ -102,17 +204,13 @@ class CMAES(AskTellPlanner):
 
     def setup(self, problem: Problem, rng: np.random.Generator) -> None:
         import cma
-        from cma.transformations import BoxConstraintsLinQuadTransformation
 
         self._cma = cma
         self.problem = problem
         self.lb, self.ub = problem.lb, problem.ub
         self.n = problem.dim
         self.params = cmaes_parameters(self.n, self.settings)
-        lam = self.params["popsize"]
-        # one transformation over the flattened population: the map is coordinate-wise
-        bounds = np.stack([np.tile(self.lb, lam), np.tile(self.ub, lam)], axis=1)
-        self._box = BoxConstraintsLinQuadTransformation(bounds.tolist())
+        self._box = LinQuadBox(self.lb, self.ub)   # coordinate-wise, broadcast over the population
         self.restarts = 0
         self.info["restarts"] = 0
         self.info.update({k: v for k, v in self.params.items()})
@@ -144,19 +242,18 @@ class CMAES(AskTellPlanner):
         es.adapt_sigma.damps = p["damps"]  # d_sigma
         self.es = es
 
-    def to_box(self, G: np.ndarray) -> np.ndarray:
+    def to_box(self, G) -> np.ndarray:
         """Genotypes (lambda, n) -> points in the box (cma's linear-quadratic box map)."""
-        Y = np.asarray(self._box(np.asarray(G, dtype=float).ravel()), dtype=float).reshape(G.shape)
-        return clip(Y, self.lb, self.ub)   # guards against round-off only
+        return clip(self._box(G), self.lb, self.ub)   # the clip only guards against NaN / round-off
 
     def ask(self) -> np.ndarray:
-        self._geno = np.asarray(self.es.ask(), dtype=float)
+        self._geno = self.es.ask()        # cma's list of lambda arrays, told back unchanged
         return self.to_box(self._geno)
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            self.es.tell(list(self._geno), np.asarray(f, dtype=float).tolist())
+            self.es.tell(self._geno, np.asarray(f, dtype=float).tolist())
             stop = self.es.stop()
         if stop:
             if not self.settings["restart"]:
