@@ -27,18 +27,81 @@ swarm, mothers 10 % of the hens, G = 10, FL in [0.5, 0.9], population 30.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import clip, uniform_population
+from ._common import uniform_population
 
 _EPS = np.finfo(float).tiny
 _EXP_MAX = 500.0  # keeps exp() and the moves finite; any such factor already throws the move onto the bounds
 
 
-def _exp(a):
-    return np.exp(np.minimum(a, _EXP_MAX))
+@njit(cache=True)
+def _capped(a, cap):
+    """np.minimum(a, cap) for a scalar (NaN stays NaN)."""
+    return a if a != a or a <= cap else cap
+
+
+@njit(cache=True)
+def _partners(f, u, v, R, H, mate, rank, order, rooster_pos, eps, cap):
+    """Each rooster's rival k and each hen's r2, and the (capped) exponents of
+    sigma2 (roosters, Eq. 2), S1 and S2 (hens, Eq. 4-5)."""
+    rn, hn = R.size, H.size
+    k = np.empty(rn, np.int64)
+    aR = np.empty(rn)
+    for i in range(rn):
+        j = int(u[i] * (rn - 1))
+        j = R[j + (1 if j >= rooster_pos[i] else 0)]
+        k[i] = j
+        fr = f[R[i]]
+        aR[i] = _capped((f[j] - fr) / (abs(fr) + eps), cap)
+    r2 = np.empty(hn, np.int64)
+    a1 = np.empty(hn)
+    a2 = np.empty(hn)
+    for i in range(hn):
+        above = rank[H[i]]                  # chickens ranked above the hen (r1 among them)
+        pick = int(v[i] * (above - 1))
+        r2[i] = order[pick + (1 if pick >= rank[mate[i]] else 0)]   # skip r1's place
+        fh = f[H[i]]
+        a1[i] = _capped((fh - f[mate[i]]) / (abs(fh) + eps), cap)
+        a2[i] = _capped(f[r2[i]] - fh, cap)
+    return k, r2, aR, a1, a2
+
+
+@njit(cache=True)
+def _moves(X, f, R, H, C, mate, mother, k, r2, eR, e1, e2, u, Z, fl_min, fl_max, lb, ub):
+    """The swarm's new positions (Eq. 1-6), clipped to the box like ``_common.clip``."""
+    Y = X.copy()
+    D = X.shape[1]
+    rn, hn = R.size, H.size
+    for i in range(rn):
+        r = R[i]
+        sig = 1.0 if f[r] <= f[k[i]] else eR[i]
+        for d in range(D):
+            Y[r, d] = X[r, d] * (1.0 + sig * Z[i, d])
+    for i in range(hn):
+        h, m1, m2 = H[i], mate[i], r2[i]
+        S1 = e1[i] * u[rn + i]
+        S2 = e2[i] * u[rn + hn + i]
+        for d in range(D):
+            xh = X[h, d]
+            Y[h, d] = xh + S1 * (X[m1, d] - xh) + S2 * (X[m2, d] - xh)
+    for i in range(C.size):
+        c, m = C[i], mother[i]
+        FL = fl_min + (fl_max - fl_min) * u[rn + 2 * hn + i]
+        for d in range(D):
+            Y[c, d] = X[c, d] + FL * (X[m, d] - X[c, d])
+    for i in range(Y.shape[0]):
+        for d in range(D):
+            y = Y[i, d]
+            if y != y or y < lb[d]:     # np.fmax(y, lb): NaN goes to the lower bound
+                y = lb[d]
+            if y > ub[d]:
+                y = ub[d]
+            Y[i, d] = y
+    return Y
 
 
 @register
@@ -92,32 +155,16 @@ class CSO(AskTellPlanner):
         if self.t % s["G"] == 0:
             self._hierarchy()
         X, f = self.X, self.f
-        Y = X.copy()
-        D = X.shape[1]
-        R, H, C = self.roosters, self.hens, self.chicks
-        rn, hn, cn = R.size, H.size, C.size
-        u = rng.random(rn + 2 * hn + cn)            # every scalar draw of the iteration at once
-        # roosters: compare with another random rooster k
-        k = (u[:rn] * (rn - 1)).astype(np.int64)
-        k = R[k + (k >= self._rooster_pos)]
-        fR = f[R]
-        sig = np.where(fR <= f[k], 1.0, _exp((f[k] - fR) / (np.abs(fR) + _EPS)))
-        Y[R] = X[R] * (1.0 + sig[:, None] * rng.standard_normal((rn, D)))
-        # hens: r1 its rooster, r2 among the chickens ranked above the hen, excluding r1
-        r1 = self.mate
-        above = self.rank[H]                        # chickens ranked above each hen (r1 among them)
-        pick = (rng.random(hn) * (above - 1)).astype(np.int64)
-        r2 = self.order[pick + (pick >= self.rank[r1])]   # skip r1's place in the ranking
-        fH = f[H]
-        S1 = _exp((fH - f[r1]) / (np.abs(fH) + _EPS)) * u[rn:rn + hn]
-        S2 = _exp(f[r2] - fH) * u[rn + hn:rn + 2 * hn]
-        XH = X[H]
-        Y[H] = XH + S1[:, None] * (X[r1] - XH) + S2[:, None] * (X[r2] - XH)
-        # chicks follow their mothers
-        if cn:
-            FL = s["fl_min"] + (s["fl_max"] - s["fl_min"]) * u[rn + 2 * hn:]
-            Y[C] = X[C] + FL[:, None] * (X[self.mother] - X[C])
-        return clip(Y, self.lb, self.ub)
+        R, H = self.roosters, self.hens
+        rn, hn = R.size, H.size
+        u = rng.random(rn + 2 * hn + self.chicks.size)   # every scalar draw of the iteration at once
+        Z = rng.standard_normal((rn, X.shape[1]))         # the roosters' Gaussian factors
+        v = rng.random(hn)                                # the hens' r2 picks
+        k, r2, aR, a1, a2 = _partners(f, u, v, R, H, self.mate, self.rank, self.order,
+                                      self._rooster_pos, _EPS, _EXP_MAX)
+        # the exponentials stay numpy's (its SIMD exp may round differently from libm)
+        return _moves(X, f, R, H, self.chicks, self.mate, self.mother, k, r2, np.exp(aR), np.exp(a1),
+                      np.exp(a2), u, Z, float(s["fl_min"]), float(s["fl_max"]), self.lb, self.ub)
 
     def tell(self, X, f):
         if self.X is None:
