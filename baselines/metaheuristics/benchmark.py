@@ -1,10 +1,13 @@
 """Overhead benchmark of the metaheuristic baselines (a benchmark, not a test).
 
-For every registered planner of family "metaheuristic" it runs a short
-search on one map (default M50, the largest: 20 waypoints, dim 40) and
-splits the wall time into the time spent inside ``problem.evaluate``
-(scoring paths) and the rest (the algorithm's own work). It prints, per
-algorithm,
+For every registered planner of family "metaheuristic" it runs a whole
+search with the map's full budget (default M50, the largest: 20 waypoints,
+dim 40, MaxFEs = 200,000), so every schedule (population reduction, local
+search phase, decaying parameters) runs as in the experiments, and splits
+the wall time into the time spent inside ``problem.evaluate`` (scoring
+paths) and the rest (the algorithm's own work). ``--fes N`` runs with a
+budget of N instead (a quicker look; the schedules are then compressed into
+N evaluations). It prints, per algorithm,
 
 - ``rows/it``: evaluations per iteration (its scored batch);
 - ``own/it`` and ``score/it``: milliseconds of own work and of scoring per
@@ -15,7 +18,7 @@ algorithm,
 - ``own/score30``: own work per iteration divided by the time to score 30
   paths (a population of 30), for algorithms with larger batches.
 
-Run: ``python -m baselines.metaheuristics.benchmark [--map M50] [--fes 6000]
+Run: ``python -m baselines.metaheuristics.benchmark [--map M50] [--fes N]
 [--planners GA,DE] [--repeat 3]``, or ``python -m rp2b bench --suite
 metaheuristics``. Timings on a shared machine are noisy; the best of
 ``--repeat`` runs is reported.
@@ -44,8 +47,9 @@ def _score30_time(problem, rng, reps: int = 50) -> float:
     return float(np.median(ts))
 
 
-def measure(name: str, map_id: str = "M50", fes: int = 6000, seed: int = 0) -> dict:
-    """One timed run of planner ``name``: total, scoring and own time, iterations, rows."""
+def measure(name: str, map_id: str = "M50", fes: int | None = None, seed: int = 0) -> dict:
+    """One timed run of planner ``name`` with budget ``fes`` (None: the map's MaxFEs):
+    total, scoring and own time, iterations, rows."""
     from rp2b.maps import get_map
     from rp2b.problem import BudgetExhausted, Problem
     from rp2b.registry import get_planner
@@ -78,7 +82,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m baselines.metaheuristics.benchmark",
                                  description="own work vs scoring time of each metaheuristic")
     ap.add_argument("--map", default="M50")
-    ap.add_argument("--fes", type=int, default=6000, help="evaluations per timed run (default 6000)")
+    ap.add_argument("--fes", type=int, default=None,
+                    help="budget of each timed run (default: the map's MaxFEs, a whole run)")
     ap.add_argument("--planners", help="comma-separated names (default: every registered metaheuristic)")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per planner; the best is kept")
     ap.add_argument("--seed", type=int, default=0)
@@ -90,17 +95,18 @@ def main(argv=None) -> int:
     from rp2b.registry import planner_names
 
     names = args.planners.split(",") if args.planners else planner_names(family="metaheuristic")
-    probe = Problem.for_map(get_map(args.map), max_fes=1)
+    probe = Problem.for_map(get_map(args.map), max_fes=args.fes)
     s30 = _score30_time(probe, np.random.default_rng(args.seed))
-    print(f"map {args.map} (dim {probe.dim}), {args.fes} evaluations per run, best of {args.repeat}; "
-          f"scoring 30 paths: {1e3 * s30:.3f} ms")
+    what = "full budget" if args.fes is None else "budget"
+    print(f"map {args.map} (dim {probe.dim}), {what} {probe.max_fes} evaluations per run, best of "
+          f"{args.repeat}; scoring 30 paths: {1e3 * s30:.3f} ms", flush=True)
     head = f"{'planner':<9}{'iters':>7}{'rows/it':>9}{'own/it ms':>11}{'score/it ms':>13}" \
            f"{'own/score':>11}{'own/score30':>13}  ok"
     print(head)
     print("-" * len(head))
     worst = 0.0
     for n in names:
-        measure(n, args.map, min(args.fes, 300), args.seed)  # warm-up (imports, compilation)
+        measure(n, args.map, 300, args.seed)  # warm-up (imports, compilation)
         runs = [measure(n, args.map, args.fes, args.seed) for _ in range(max(args.repeat, 1))]
         r = min(runs, key=lambda d: d["own"] / max(d["score"], 1e-12))
         its = r["iterations"]
@@ -108,7 +114,7 @@ def main(argv=None) -> int:
         worst = max(worst, ratio)
         print(f"{n:<9}{its:>7}{r['rows'] / its:>9.1f}{1e3 * r['own'] / its:>11.3f}"
               f"{1e3 * r['score'] / its:>13.3f}{ratio:>11.2f}{r['own'] / its / s30:>13.2f}"
-              f"  {'yes' if ratio <= 1.0 else 'NO'}")
+              f"  {'yes' if ratio <= 1.0 else 'NO'}", flush=True)
     print(f"largest own/score ratio: {worst:.2f}")
     return 0
 
