@@ -16,7 +16,10 @@ N evaluations). It prints, per algorithm,
   target is at most 1 (the algorithm costs no more than scoring its
   batches);
 - ``own/score30``: own work per iteration divided by the time to score 30
-  paths (a population of 30), for algorithms with larger batches.
+  paths (a population of 30), for algorithms with larger batches;
+- for CMAES, a last line with the time of the ``cma`` package's own
+  ask + tell + stop per iteration on its own (trivial objective): the floor
+  of CMAES's own work, which no change on our side can lower.
 
 Run: ``python -m baselines.metaheuristics.benchmark [--map M50] [--fes N]
 [--planners GA,DE] [--repeat 3]``, or ``python -m rp2b bench --suite
@@ -78,6 +81,35 @@ def measure(name: str, map_id: str = "M50", fes: int | None = None, seed: int = 
             "iterations": its, "rows": problem.fes}
 
 
+def cma_floor(map_id: str = "M50", iters: int = 400, seed: int = 0) -> tuple[float, int]:
+    """Seconds per iteration of cma's own ask + tell + stop for our CMAES's
+    strategy on the map's dimension, with a trivial objective (no scoring,
+    no box map): the part of CMAES's own work that lies inside the ``cma``
+    package. Returns (seconds per iteration, lambda)."""
+    import warnings
+
+    from rp2b.maps import get_map
+    from rp2b.problem import Problem
+    from rp2b.registry import get_planner
+
+    problem = Problem.for_map(get_map(map_id), max_fes=1)
+    algo = get_planner("CMAES")()
+    algo.rng = np.random.default_rng(seed)
+    algo.setup(problem, algo.rng)
+    es = algo.es
+    best = np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for _ in range(3):
+            t = time.perf_counter()
+            for _ in range(iters):
+                G = es.ask()
+                es.tell(G, [float(np.dot(g, g)) for g in G])
+                es.stop()
+            best = min(best, (time.perf_counter() - t) / iters)
+    return best, int(algo.params["popsize"])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m baselines.metaheuristics.benchmark",
                                  description="own work vs scoring time of each metaheuristic")
@@ -116,6 +148,10 @@ def main(argv=None) -> int:
               f"{1e3 * r['score'] / its:>13.3f}{ratio:>11.2f}{r['own'] / its / s30:>13.2f}"
               f"  {'yes' if ratio <= 1.0 else 'NO'}", flush=True)
     print(f"largest own/score ratio: {worst:.2f}")
+    if "CMAES" in names:
+        t, lam = cma_floor(args.map, seed=args.seed)
+        print(f"CMAES: cma's own ask + tell + stop alone (trivial objective): {1e3 * t:.3f} ms per "
+              f"iteration of {lam}, about {t / (s30 * lam / 30):.1f}x the time of scoring {lam} paths (pro rata from 30)")
     return 0
 
 
