@@ -26,8 +26,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
-           "diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take", "draw_parameters", "draw_distinct",
-           "draw_generation", "clip_box", "fd_rows", "warm_up"]
+           "diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take", "draw_parameters",
+           "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up"]
 
 _PW_BLOCK = 128
 

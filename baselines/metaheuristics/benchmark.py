@@ -151,7 +151,8 @@ def main(argv=None) -> int:
     if "CMAES" in names:
         t, lam = cma_floor(args.map, seed=args.seed)
         print(f"CMAES: cma's own ask + tell + stop alone (trivial objective): {1e3 * t:.3f} ms per "
-              f"iteration of {lam}, about {t / (s30 * lam / 30):.1f}x the time of scoring {lam} paths (pro rata from 30)")
+              f"iteration of {lam}, about {t / (s30 * lam / 30):.1f}x the time of scoring {lam} "
+              f"paths (pro rata from 30)")
     return 0
 
 
