@@ -18,6 +18,12 @@ tracing cats). All moves of an iteration are scored in one call.
 
 Initial velocities are uniform in +-vmax with vmax = v0_frac * (ub - lb).
 
+The random draws are numpy's Generator calls; the copies, moves, clipping
+and the seeking cats' roulette run in compiled kernels (:func:`_ask_moves`,
+:func:`_tell_update`) that perform the same floating-point operations in
+the same order as the array expressions they stand for, so seeded runs give
+the same numbers as a plain numpy formulation.
+
 Settings (paper Table 1): c = 2.05, w from 0.9 to 0.4, MR = 0.8, SMP = 15,
 CDC = 0.8, SRD = 0.1, initial velocity 25 % of the bounds range,
 population 30.
@@ -27,11 +33,109 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import clip, linear_schedule, random_indices, uniform_population
+from ._common import linear_schedule, random_indices, uniform_population
+
+
+@njit(cache=True)
+def _box(y, lo, hi):
+    """``_common.clip`` of one coordinate: np.fmax(y, lo) (NaN goes to lo), then np.minimum(., hi)."""
+    if y != y or y < lo:
+        y = lo
+    if y > hi:
+        y = hi
+    return y
+
+
+@njit(cache=True)
+def _ask_moves(X, V, seek, trace, nc, cols, sgn, R, w, c, f_lo, f_hi, best_x, vmax, lb, ub):
+    """One iteration's candidates: the seeking cats' copies (rows a * nc .. a * nc + nc - 1
+    for seeking cat a) with coordinates ``cols`` scaled by ``f_lo`` (sign draw < 0.5) or
+    ``f_hi``, then the tracing cats' moves; the tracing cats' velocities are updated in
+    ``V``. Every candidate is clipped to the box."""
+    D = X.shape[1]
+    ns, nt = seek.size, trace.size
+    k = cols.shape[1]
+    out = np.empty((ns * nc + nt, D))
+    for a in range(ns):
+        s = seek[a]
+        for b in range(nc):
+            row = a * nc + b
+            for d in range(D):
+                out[row, d] = X[s, d]
+            for m in range(k):
+                col = cols[row, m]
+                out[row, col] = out[row, col] * (f_lo if sgn[row * k + m] < 0.5 else f_hi)
+            for d in range(D):
+                out[row, d] = _box(out[row, d], lb[d], ub[d])
+    base = ns * nc
+    for i in range(nt):
+        t = trace[i]
+        for d in range(D):
+            v = w * V[t, d] + R[i, d] * c * (best_x[d] - X[t, d])
+            if v != v:                 # np.clip keeps NaN
+                pass
+            elif v < -vmax[d]:
+                v = -vmax[d]
+            elif v > vmax[d]:
+                v = vmax[d]
+            V[t, d] = v
+            out[base + i, d] = _box(X[t, d] + v, lb[d], ub[d])
+    return out
+
+
+@njit(cache=True)
+def _tell_update(X, f, Xb, fb, seek, trace, nc, spc, U):
+    """Tracing cats take their new positions; each seeking cat moves to one of its
+    candidates (its copies, plus its own position with SPC) chosen by roulette on
+    P_j = (FS_max - FS_j) / (FS_max - FS_min) with the uniform ``U[a]``."""
+    ns, nt = seek.size, trace.size
+    D = X.shape[1]
+    base = ns * nc
+    for i in range(nt):
+        t = trace[i]
+        for d in range(D):
+            X[t, d] = Xb[base + i, d]
+        f[t] = fb[base + i]
+    m = nc + 1 if spc else nc
+    Cf = np.empty(m)
+    cum = np.empty(m)
+    for a in range(ns):
+        s = seek[a]
+        for b in range(nc):
+            Cf[b] = fb[a * nc + b]
+        if spc:
+            Cf[nc] = f[s]
+        hi = Cf[0]
+        lo = Cf[0]
+        for b in range(1, m):          # max / min propagating NaN, as numpy's
+            v = Cf[b]
+            if hi == hi and (v != v or v > hi):
+                hi = v
+            if lo == lo and (v != v or v < lo):
+                lo = v
+        span = hi - lo
+        acc = 0.0
+        for b in range(m):
+            p = (hi - Cf[b]) / span if span > 0 else 1.0
+            acc = p if b == 0 else acc + p
+            cum[b] = acc
+        u = U[a, 0] * cum[m - 1]
+        cnt = 0
+        for b in range(m):
+            if cum[b] <= u:
+                cnt += 1
+        choice = min(cnt, m - 1)
+        if choice < nc:
+            r = a * nc + choice
+            for d in range(D):
+                X[s, d] = Xb[r, d]
+            f[s] = fb[r]
+        # else: the cat keeps its own position (and cost)
 
 
 @register
@@ -68,6 +172,8 @@ class CSOA(AskTellPlanner):
         self.T = max(1, math.ceil((problem.max_fes - N) / per_iter))
         self.t = 0
         self.X = None
+        self._no_cols = np.empty((0, self.n_change), dtype=np.int64)
+        self._no_draws = np.empty(0)
 
     def ask(self):
         rng, s = self.rng, self.settings
@@ -78,50 +184,28 @@ class CSOA(AskTellPlanner):
         self.trace_idx = perm[:self.n_trace]
         self.seek_idx = perm[self.n_trace:]
         # seeking: copies of each seeking cat, round(CDC*dim) coordinates scaled by (1 +- SRD)
-        nc = self.n_copies
-        C = np.repeat(self.X[self.seek_idx], nc, axis=0)
-        if C.size:
-            cols = random_indices(rng, C.shape[0], D, self.n_change).ravel()
-            rows = np.repeat(np.arange(C.shape[0]), self.n_change)
-            C[rows, cols] *= np.where(rng.random(rows.size) < 0.5, 1.0 - s["SRD"], 1.0 + s["SRD"])
-            C = clip(C, self.lb, self.ub)
+        n_rows = self.seek_idx.size * self.n_copies
+        if n_rows:
+            cols = random_indices(rng, n_rows, D, self.n_change)
+            sgn = rng.random(n_rows * self.n_change)
+        else:
+            cols, sgn = self._no_cols, self._no_draws
         # tracing
         w = linear_schedule(s["w_max"], s["w_min"], self.t, self.T)
-        ti = self.trace_idx
-        V = w * self.V[ti] + rng.random((ti.size, D)) * s["c"] * (self.best_x - self.X[ti])
-        V = np.clip(V, -self.vmax, self.vmax)
-        self.V[ti] = V
-        Xt = clip(self.X[ti] + V, self.lb, self.ub)
-        return np.vstack([C, Xt])
+        R = rng.random((self.trace_idx.size, D))
+        return _ask_moves(self.X, self.V, self.seek_idx, self.trace_idx, self.n_copies, cols, sgn, R,
+                          w, float(s["c"]), 1.0 - s["SRD"], 1.0 + s["SRD"], self.best_x, self.vmax,
+                          self.lb, self.ub)
 
     def tell(self, X, f):
         if self.X is None:
             self.X, self.f = X.copy(), f.copy()
             self.V = self.rng.uniform(-1.0, 1.0, X.shape) * self.vmax
         else:
-            rng = self.rng
-            ns, nc = self.seek_idx.size, self.n_copies
-            nseek_rows = ns * nc
-            # tracing cats take their new positions
-            ti = self.trace_idx
-            self.X[ti], self.f[ti] = X[nseek_rows:], f[nseek_rows:]
-            if ns:
-                si = self.seek_idx
-                CX = X[:nseek_rows].reshape(ns, nc, -1)
-                Cf = f[:nseek_rows].reshape(ns, nc)
-                if self.settings["SPC"]:
-                    CX = np.concatenate([CX, self.X[si][:, None, :]], axis=1)
-                    Cf = np.concatenate([Cf, self.f[si][:, None]], axis=1)
-                fmax = Cf.max(axis=1, keepdims=True)
-                fmin = Cf.min(axis=1, keepdims=True)
-                span = fmax - fmin
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    Pj = np.where(span > 0, (fmax - Cf) / np.where(span > 0, span, 1.0), 1.0)
-                cum = np.cumsum(Pj, axis=1)
-                u = rng.random((ns, 1)) * cum[:, -1:]
-                choice = np.minimum((cum <= u).sum(axis=1), Cf.shape[1] - 1)
-                rows = np.arange(ns)
-                self.X[si], self.f[si] = CX[rows, choice], Cf[rows, choice]
+            ns = self.seek_idx.size
+            U = self.rng.random((ns, 1)) if ns else self._no_draws.reshape(0, 1)
+            _tell_update(self.X, self.f, X, f, self.seek_idx, self.trace_idx, self.n_copies,
+                         bool(self.settings["SPC"]), U)
             self.t += 1
         i = int(np.argmin(f))
         if self.t == 0 or f[i] < self.best_f:
