@@ -16,18 +16,76 @@ a falling linearly from -1 to -2. The number of flames falls linearly
 j = min(i, flame_no) (1-based), so the moths beyond flame_no all circle the
 last remaining flame. With an evaluation budget, l / T = FEs used / MaxFEs
 when the move is made. New positions are clipped to the box.
+
+The flame merge (numpy's stable argsort) and the draws are numpy's; the
+gathers, the spiral arithmetic and the clip run in two numba kernels, with
+exp and cos left to numpy between them (its SIMD versions may round
+differently from libm), so the numbers are those of the plain numpy
+expressions.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip, linear_schedule, uniform_population
+from ._common import linear_schedule, uniform_population
 
 __all__ = ["MFO"]
+
+
+@njit(cache=True)
+def _flames_and_exponents(flames, flame_f, X, pool_f, order, n, r, a, b, two_pi):
+    """The n best of flames + moths (``order`` = stable argsort of ``pool_f``),
+    and the spiral's exponents b t and angles 2 pi t, t = (a - 1) r + 1."""
+    m = flames.shape[0]
+    D = X.shape[1]
+    k = min(n, order.size)
+    F = np.empty((k, D))
+    Ff = np.empty(k)
+    for i in range(k):
+        j = order[i]
+        Ff[i] = pool_f[j]
+        if j < m:
+            for d in range(D):
+                F[i, d] = flames[j, d]
+        else:
+            for d in range(D):
+                F[i, d] = X[j - m, d]
+    P = r.shape[0]
+    bt = np.empty((P, D))
+    ct = np.empty((P, D))
+    am1 = a - 1.0
+    for i in range(P):
+        for d in range(D):
+            t = am1 * r[i, d] + 1.0
+            bt[i, d] = b * t
+            ct[i, d] = two_pi * t
+    return F, Ff, bt, ct
+
+
+@njit(cache=True)
+def _spiral(M, F, flame_no, E, C, lb, ub):
+    """Eq. (3.12): |F_j - M_i| exp(b t) cos(2 pi t) + F_j, j = min(i, flame_no - 1),
+    clipped to the box like ``_common.clip`` (NaN goes to the lower bound)."""
+    P, D = M.shape
+    Y = np.empty((P, D))
+    for i in range(P):
+        j = min(i, flame_no - 1)
+        for d in range(D):
+            fj = F[j, d]
+            y = abs(fj - M[i, d]) * E[i, d] * C[i, d] + fj
+            if y != y or y < lb[d]:
+                y = lb[d]
+            if y > ub[d]:
+                y = ub[d]
+            Y[i, d] = y
+    return Y
 
 
 @register
@@ -63,20 +121,17 @@ class MFO(AskTellPlanner):
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         n = self.n
-        pool_x = np.concatenate([self.flames, X], axis=0)
         pool_f = np.concatenate([self.flame_f, f])
-        best = np.argsort(pool_f, kind="stable")[:n]
-        self.flames, self.flame_f = pool_x[best].copy(), pool_f[best].copy()
+        order = np.argsort(pool_f, kind="stable")      # older flames win ties
         p, s = self.problem, self.settings
         frac_fes, T = p.fes, p.max_fes
         # Eq. (3.14), rounded half up as MATLAB's round
-        flame_no = int(np.floor(n - min(frac_fes / T, 1.0) * (n - 1) + 0.5))
-        flame_no = max(1, min(flame_no, self.flames.shape[0]))
+        flame_no = int(math.floor(n - min(frac_fes / T, 1.0) * (n - 1) + 0.5))
+        flame_no = max(1, min(flame_no, n, pool_f.size))
         self.flame_no = flame_no
         self.a = a = linear_schedule(s["a_start"], s["a_end"], frac_fes, T)
-        j = np.minimum(np.arange(n), flame_no - 1)
-        F = self.flames[j]
-        D = np.abs(F - self.M)
-        t = (a - 1.0) * self.rng.random(self.M.shape) + 1.0
-        self.M = clip(D * np.exp(s["b"] * t) * np.cos(2.0 * np.pi * t) + F, self.lb, self.ub)
+        r = self.rng.random(self.M.shape)
+        self.flames, self.flame_f, bt, ct = _flames_and_exponents(
+            self.flames, self.flame_f, X, pool_f, order, n, r, a, float(s["b"]), 2.0 * np.pi)
+        self.M = _spiral(self.M, self.flames, flame_no, np.exp(bt), np.cos(ct), self.lb, self.ub)
         self.info["final_flame_no"] = flame_no
