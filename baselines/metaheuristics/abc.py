@@ -20,22 +20,141 @@ sources as they stand at the start of the phase; when several onlookers pick
 the same source its best candidate is the one compared). Coordinates outside
 the box are clipped.
 
+The random draws are numpy's Generator calls; the moves, the greedy
+replacements, the trial counters and the roulette table run in compiled
+kernels that perform the same floating-point operations in the same order
+as the array expressions they stand for (the fitness sum in numpy's
+pairwise order), so seeded runs give the same numbers as a plain numpy
+formulation.
+
 Settings (paper Table 1): onlookers = popSize, abandon limit
 0.6 * dimSize * popSize, a = 1, population 30.
 """
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
+from planners._mode_kernels import pairwise_sum
 from rp2b.planner import Planner, SettingsError
 from rp2b.registry import register
 
-from ._common import clip, random_indices, roulette, uniform_population
+from ._common import uniform_population
 
 
 def abc_fitness(f: np.ndarray) -> np.ndarray:
     """Karaboga's fitness of a cost: 1 / (1 + f) for f >= 0, 1 + |f| otherwise."""
     return np.where(f >= 0, 1.0 / (1.0 + np.abs(f)), 1.0 + np.abs(f))
+
+
+@njit(cache=True)
+def _moves(X, src, u, a, lb, ub):
+    """One-coordinate moves from sources ``src``: partner k = int(u0 (P - 1)) shifted past
+    the source, coordinate j = int(u1 D), phi = a (2 u2 - 1); rows clipped like ``_common.clip``."""
+    P, D = X.shape
+    n = src.size
+    V = np.empty((n, D))
+    for i in range(n):
+        s = src[i]
+        k = int(u[0, i] * (P - 1))
+        if k >= s:                       # partner k != source
+            k += 1
+        j = int(u[1, i] * D)
+        phi = a * (2.0 * u[2, i] - 1.0)
+        for d in range(D):
+            V[i, d] = X[s, d]
+        V[i, j] = V[i, j] + phi * (X[s, j] - X[k, j])
+        for d in range(D):
+            y = V[i, d]
+            if y != y or y < lb[d]:      # np.fmax(y, lb): NaN goes to the lower bound
+                y = lb[d]
+            if y > ub[d]:
+                y = ub[d]
+            V[i, d] = y
+    return V
+
+
+@njit(cache=True)
+def _employed(X, f, trials, V, fv):
+    """Greedy replacement of the employed phase and the onlookers' roulette table:
+    the cumulative probabilities p_i = fit_i / sum fit (last entry set to 1) and a
+    status: 0 = weights unusable (uniform picks), 1 = table non-decreasing, 2 = not."""
+    P, D = X.shape
+    for i in range(P):
+        if fv[i] < f[i]:
+            for d in range(D):
+                X[i, d] = V[i, d]
+            f[i] = fv[i]
+            trials[i] = 0
+        else:
+            trials[i] += 1
+    w = np.empty(P)
+    for i in range(P):
+        a = abs(f[i])
+        w[i] = 1.0 / (1.0 + a) if f[i] >= 0 else 1.0 + a
+    s = pairwise_sum(w)
+    c = np.empty(P)
+    if not np.isfinite(s) or s <= 0:
+        return c, 0
+    acc = 0.0
+    for i in range(P):
+        q = w[i] / s
+        acc = q if i == 0 else acc + q
+        c[i] = acc
+    c[P - 1] = 1.0
+    for i in range(1, P):
+        if c[i] < c[i - 1]:
+            return c, 2
+    return c, 1
+
+
+@njit(cache=True)
+def _pick(c, r):
+    """np.minimum(np.searchsorted(c, r, side="right"), c.size - 1) for a non-decreasing c."""
+    n, m = r.size, c.size
+    out = np.empty(n, np.int64)
+    for i in range(n):
+        lo, hi = 0, m                    # first index with c[idx] > r[i]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if c[mid] <= r[i]:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[i] = min(lo, m - 1)
+    return out
+
+
+@njit(cache=True)
+def _onlookers(X, f, trials, src, V, fv):
+    """Each chosen source's best candidate (least cost, the first one among equal costs,
+    NaN last) replaces it when strictly better; otherwise its trial counter grows by the
+    number of onlookers that chose it. Returns the index of the most tried source."""
+    P, D = X.shape
+    best = np.full(P, -1, np.int64)
+    counts = np.zeros(P, np.int64)
+    for i in range(src.size):
+        s = src[i]
+        counts[s] += 1
+        b = best[s]
+        if b < 0 or (fv[b] != fv[b] and fv[i] == fv[i]) or fv[i] < fv[b]:
+            best[s] = i
+    for s in range(P):
+        b = best[s]
+        if b < 0:
+            continue
+        if fv[b] < f[s]:
+            for d in range(D):
+                X[s, d] = V[b, d]
+            f[s] = fv[b]
+            trials[s] = 0
+        else:
+            trials[s] += counts[s]
+    i_max = 0
+    for s in range(1, P):
+        if trials[s] > trials[i_max]:
+            i_max = s
+    return i_max
 
 
 @register
@@ -51,20 +170,6 @@ class ABC(Planner):
         "a": 1.0,                # phi uniform in [-a, a] (Table 1)
     }
 
-    def _moves(self, src: np.ndarray) -> np.ndarray:
-        """One-coordinate moves from sources ``src`` (indices) toward/away from random partners."""
-        rng = self.rng
-        P, D = self.X.shape
-        n = src.size
-        u = rng.random((3, n))                          # partner, coordinate and phi in one call
-        k = (u[0] * (P - 1)).astype(np.int64)           # partner k != src: skip the source's own index
-        k = k + (k >= src)
-        j = (u[1] * D).astype(np.int64)
-        phi = self.settings["a"] * (2.0 * u[2] - 1.0)
-        V = self.X[src].copy()
-        V[np.arange(n), j] += phi * (self.X[src, j] - self.X[k, j])
-        return clip(V, self.lb, self.ub)
-
     def solve(self, problem, rng):
         s = self.settings
         P = s["pop_size"]
@@ -79,30 +184,23 @@ class ABC(Planner):
         self.f = problem.evaluate(self.X)
         trials = np.zeros(P, dtype=np.int64)
         idx = np.arange(P)
+        acc = float(s["a"])
         while True:
             # employed bees
-            V = self._moves(idx)
+            V = _moves(self.X, idx, rng.random((3, P)), acc, self.lb, self.ub)
             fv = problem.evaluate(V)
-            win = fv < self.f
-            self.X[win], self.f[win] = V[win], fv[win]
-            trials = np.where(win, 0, trials + 1)
-            # onlooker bees
-            src = roulette(rng, abc_fitness(self.f), n_onl)
-            V = self._moves(src)
+            c, table = _employed(self.X, self.f, trials, V, fv)
+            # onlooker bees: roulette on the fitness (Eq. 2.1)
+            if table == 0:
+                src = rng.integers(0, P, n_onl)
+            elif table == 1:
+                src = _pick(c, rng.random(n_onl))
+            else:
+                src = np.minimum(np.searchsorted(c, rng.random(n_onl), side="right"), P - 1)
+            V = _moves(self.X, src, rng.random((3, src.size)), acc, self.lb, self.ub)
             fv = problem.evaluate(V)
-            order = np.lexsort((fv, src))           # by source, then cost
-            first = np.ones(order.size, dtype=bool)
-            first[1:] = src[order][1:] != src[order][:-1]
-            best = order[first]                     # each chosen source's best candidate
-            counts = np.bincount(src, minlength=P)
-            sb = src[best]
-            win = fv[best] < self.f[sb]
-            self.X[sb[win]], self.f[sb[win]] = V[best[win]], fv[best[win]]
-            trials[sb[win]] = 0
-            lose = sb[~win]
-            trials[lose] += counts[lose]
+            i = _onlookers(self.X, self.f, trials, src, V, fv)
             # scout bee
-            i = int(np.argmax(trials))
             if trials[i] > limit:
                 x = uniform_population(rng, self.lb, self.ub, 1)
                 self.X[i] = x[0]
