@@ -14,18 +14,65 @@ for every wolf, leader and coordinate, and a falling linearly from 2 to 0.
 With an evaluation budget, t / T = FEs used / MaxFEs when the move is made
 (so a = 2 (1 - fes / max_fes)). New positions are clipped to the box, as in
 the authors' reference code.
+
+The draws and the leaders' ranking (numpy's stable argsort) are numpy's;
+the leader update, Eqs. (3.3)-(3.7) and the clip run in one numba kernel
+performing the same floating-point operations in the same order as the
+numpy expressions (sums over the three leaders from 0.0, as numpy's
+reduction), so seeded runs give the same numbers.
 """
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip, linear_schedule, uniform_population
+from ._common import linear_schedule, uniform_population
 
 __all__ = ["GWO"]
+
+
+@njit(cache=True)
+def _hunt(leaders, leader_f, X, pool_f, order, W, R, a, lb, ub):
+    """New alpha, beta, delta (the first three of ``order``, the stable argsort
+    of ``pool_f`` = old leaders' then the wolves' X costs) and the wolves W moved
+    by Eqs. (3.3)-(3.7) with r1 = R[0:3], r2 = R[3:6], clipped to the box like
+    ``_common.clip`` (NaN goes to the lower bound)."""
+    m = leaders.shape[0]
+    P, D = W.shape
+    L = np.empty((3, D))
+    Lf = np.empty(3)
+    for k in range(3):
+        j = order[k]
+        Lf[k] = pool_f[j]
+        for d in range(D):
+            L[k, d] = leaders[j, d] if j < m else X[j - m, d]
+    ls = np.empty(D)
+    for d in range(D):
+        acc = 0.0
+        for k in range(3):
+            acc += L[k, d]
+        ls[d] = acc
+    two_a = 2.0 * a
+    Y = np.empty((P, D))
+    for i in range(P):
+        for d in range(D):
+            w = W[i, d]
+            acc = 0.0
+            for k in range(3):
+                A = R[k, i, d] * two_a - a                  # Eq. (3.3)
+                C = R[3 + k, i, d] * 2.0                    # Eq. (3.4)
+                acc += abs(C * L[k, d] - w) * A             # A_k D_k, Eq. (3.5)
+            y = (ls[d] - acc) / 3.0                         # Eqs. (3.6)-(3.7)
+            if y != y or y < lb[d]:
+                y = lb[d]
+            if y > ub[d]:
+                y = ub[d]
+            Y[i, d] = y
+    return L, Lf, Y
 
 
 @register
@@ -59,24 +106,11 @@ class GWO(AskTellPlanner):
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         # the three best solutions obtained so far (stable: older leaders win ties)
-        pool_x = np.concatenate([self.leaders, X], axis=0)
         pool_f = np.concatenate([self.leader_f, f])
-        best = np.argsort(pool_f, kind="stable")[:3]
-        self.leaders, self.leader_f = pool_x[best].copy(), pool_f[best].copy()
+        order = np.argsort(pool_f, kind="stable")
         p = self.problem
         self.a = a = linear_schedule(self.settings["a_start"], self.settings["a_end"], p.fes, p.max_fes)
         R = self.rng.random((6,) + self.X.shape)          # r1 (leaders 0-2) and r2 (3-5)
-        A = R[:3]
-        A *= 2.0 * a
-        A -= a                                            # Eq. (3.3): A = 2 a r1 - a
-        C = R[3:]
-        C *= 2.0                                          # Eq. (3.4): C = 2 r2
-        L = self.leaders[:, None, :]
-        D = C * L
-        D -= self.X[None]
-        np.abs(D, out=D)                                  # Eq. (3.5): D = |C X_k - X|
-        D *= A
-        # Eqs. (3.6)-(3.7): mean of X_k - A_k D_k over the three leaders
-        X = (self.leaders.sum(axis=0)[None, :] - D.sum(axis=0)) / 3.0
-        self.X = clip(X, self.lb, self.ub)
+        self.leaders, self.leader_f, self.X = _hunt(self.leaders, self.leader_f, X, pool_f, order,
+                                                    self.X, R, a, self.lb, self.ub)
         self.info["final_a"] = a
