@@ -18,18 +18,82 @@ to 0. As in the authors' reference code, r1, r2, p and l are one random
 number per whale per iteration (so |A| is a plain absolute value). With an
 evaluation budget, t / T = FEs used / MaxFEs when the move is made. New
 positions are clipped to the box.
+
+The draws are numpy's, and so are exp and cos (its SIMD versions may round
+differently from libm); the rest of a move (the coefficients, the choice of
+move, the positions and the clip) runs in two numba kernels that perform the
+same floating-point operations as the numpy expressions, so seeded runs give
+the same numbers.
 """
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip, linear_schedule, uniform_population
+from ._common import linear_schedule, uniform_population
 
 __all__ = ["WOA"]
+
+
+@njit(cache=True)
+def _argmin(f):
+    """``np.argmin(f)``: the first minimum, or the first NaN if there is one."""
+    best = 0
+    for j in range(f.size):
+        v = f[j]
+        if v != v:
+            return j
+        if v < f[best]:
+            best = j
+    return best
+
+
+@njit(cache=True)
+def _spiral_args(U, b, two_pi):
+    """The spiral's exponents b l and angles 2 pi l, l = 2 U[3] - 1 (Eq. 2.5)."""
+    n = U.shape[1]
+    bl = np.empty(n)
+    cl = np.empty(n)
+    for i in range(n):
+        l = 2.0 * U[3, i] - 1.0
+        bl[i] = b * l
+        cl[i] = two_pi * l
+    return bl, cl
+
+
+@njit(cache=True)
+def _moves(X, Xs, U, a, E, Cs, p_cut, lb, ub):
+    """Every whale's move: the spiral (Eq. 2.5) when U[2] >= p_cut, otherwise
+    encircling (Eq. 2.2, |A| < 1) or the search for prey around a random whale
+    (Eq. 2.8); A = 2 a U[0] - a, C = 2 U[1] (Eqs. 2.3-2.4), the random whale
+    min(floor(U[4] n), n - 1). Clipped to the box like ``_common.clip``
+    (NaN goes to the lower bound). E, Cs: exp(b l) and cos(2 pi l)."""
+    n, D = X.shape
+    two_a = 2.0 * a
+    Y = np.empty((n, D))
+    for i in range(n):
+        spiral = U[2, i] >= p_cut
+        A = two_a * U[0, i] - a
+        C = 2.0 * U[1, i]
+        k = min(int(U[4, i] * n), n - 1)
+        explore = abs(A) >= 1.0
+        for d in range(D):
+            x = X[i, d]
+            if spiral:
+                y = abs(Xs[d] - x) * E[i] * Cs[i] + Xs[d]
+            else:
+                ref = X[k, d] if explore else Xs[d]
+                y = ref - A * abs(C * ref - x)
+            if y != y or y < lb[d]:
+                y = lb[d]
+            if y > ub[d]:
+                y = ub[d]
+            Y[i, d] = y
+    return Y
 
 
 @register
@@ -64,21 +128,12 @@ class WOA(AskTellPlanner):
         return self.X
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
-        i = int(np.argmin(f))
+        i = _argmin(f)
         if f[i] < self.leader_f:
             self.leader_f, self.leader = float(f[i]), X[i].copy()
-        p, s, rng, n = self.problem, self.settings, self.rng, self.n
+        p, s, rng = self.problem, self.settings, self.rng
         self.a = a = linear_schedule(s["a_start"], s["a_end"], p.fes, p.max_fes)
-        U = rng.random((5, n))                            # r1, r2, p, l, random whale per whale
-        A = (2.0 * a * U[0] - a)[:, None]                 # Eq. (2.3)
-        C = (2.0 * U[1])[:, None]                         # Eq. (2.4)
-        prob = U[2]
-        l = (2.0 * U[3] - 1.0)[:, None]                   # l ~ U(-1, 1)
-        k = np.minimum((U[4] * n).astype(np.intp), n - 1)  # random whale of Eq. (2.8)
-        Xs = self.leader[None, :]
-        spiral = np.abs(Xs - self.X) * np.exp(s["b"] * l) * np.cos(2.0 * np.pi * l) + Xs
-        explore = (np.abs(A) >= 1.0)
-        ref = np.where(explore, self.X[k], Xs)           # X_rand when |A| >= 1, else X*
-        shrink = ref - A * np.abs(C * ref - self.X)      # Eqs. (2.2) / (2.8)
-        use_spiral = (prob >= 1.0 - s["p_spiral"])[:, None]
-        self.X = clip(np.where(use_spiral, spiral, shrink), self.lb, self.ub)
+        U = rng.random((5, self.n))                       # r1, r2, p, l, random whale per whale
+        bl, cl = _spiral_args(U, float(s["b"]), 2.0 * np.pi)
+        self.X = _moves(self.X, self.leader, U, a, np.exp(bl), np.cos(cl),
+                        1.0 - s["p_spiral"], self.lb, self.ub)
