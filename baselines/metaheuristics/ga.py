@@ -18,6 +18,12 @@ one-line settings leave open. One generation:
 Children and mutants are scored together in one call (33 rows for P = 30).
 Coordinates outside the box are clipped.
 
+A generation's random numbers are drawn with numpy first (same calls, same
+order as the operators use them), then one numba kernel runs the
+tournaments, crossover, mutation and clip with the same floating-point
+operations as the numpy expressions; survivor selection ranks with numpy's
+stable argsort and gathers in a kernel. Seeded runs give the same numbers.
+
 Settings (paper Table 1): tournament size 3, P_c = 0.8, P_m = 0.3,
 mutation rate mu = 0.02, population 30.
 """
@@ -26,11 +32,79 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import clip, random_indices, uniform_population
+from ._common import _distinct, uniform_population
+
+
+@njit(cache=True)
+def _offspring(X, f, Ut, a, um, Uc, z, half, nm, n_coords, sigma, lb, ub):
+    """Children and mutants of one generation, clipped like ``_common.clip``
+    (NaN goes to the lower bound).
+
+    Ut (2 half, tournament_size): uniforms of the tournaments (distinct
+    members as ``_common.random_indices``; the cheapest wins, the first on
+    ties, as ``np.argmin``); a (half, D): blend factors; um (nm,): the mutated
+    members; Uc (nm, n_coords): uniforms of the mutated coordinates; z: their
+    standard normal steps (row-major)."""
+    P, D = X.shape
+    Y = np.empty((2 * half + nm, D))
+    if half > 0:
+        cand = _distinct(Ut, P, False)
+        win = np.empty(2 * half, np.int64)
+        for i in range(2 * half):
+            b = 0
+            fb = f[cand[i, 0]]
+            for m in range(1, cand.shape[1]):
+                if fb != fb:
+                    break
+                v = f[cand[i, m]]
+                if v != v or v < fb:
+                    b, fb = m, v
+            win[i] = cand[i, b]
+        for i in range(half):
+            x1, x2 = win[i], win[half + i]
+            for d in range(D):
+                p1, p2 = X[x1, d], X[x2, d]
+                ad = a[i, d] * (p1 - p2)
+                Y[i, d] = p2 + ad               # a p1 + (1 - a) p2
+                Y[half + i, d] = p1 - ad        # a p2 + (1 - a) p1
+    if nm > 0:
+        cols = _distinct(Uc, D, False)
+        for i in range(nm):
+            src = int(um[i] * P)
+            r = 2 * half + i
+            for d in range(D):
+                Y[r, d] = X[src, d]
+            for m in range(n_coords):
+                c = cols[i, m]
+                Y[r, c] = Y[r, c] + sigma[c] * z[i * n_coords + m]
+    for i in range(Y.shape[0]):
+        for d in range(D):
+            y = Y[i, d]
+            if y != y or y < lb[d]:
+                y = lb[d]
+            if y > ub[d]:
+                y = ub[d]
+            Y[i, d] = y
+    return Y
+
+
+@njit(cache=True)
+def _survivors(X, Xn, allf, order, P):
+    """Rows and costs of the first P of ``order`` over [X; Xn] and ``allf``."""
+    m, D = X.shape
+    Z = np.empty((P, D))
+    fz = np.empty(P)
+    for i in range(P):
+        j = order[i]
+        fz[i] = allf[j]
+        for d in range(D):
+            Z[i, d] = X[j, d] if j < m else Xn[j - m, d]
+    return Z, fz
 
 
 @register
@@ -64,38 +138,32 @@ class GA(AskTellPlanner):
         self.sigma = s["sigma_frac"] * (self.ub - self.lb)
         self.X = None
 
-    def _tournament(self, n):
-        """Winners of n tournaments, each among tournament_size distinct members."""
-        cand = random_indices(self.rng, n, self.X.shape[0], self.settings["tournament_size"])
-        return cand[np.arange(n), np.argmin(self.f[cand], axis=1)]
-
     def ask(self):
         rng, s = self.rng, self.settings
         if self.X is None:
             return uniform_population(rng, self.lb, self.ub, s["pop_size"])
         P, D = self.X.shape
         half, nm = self.nc // 2, self.nm
-        Y = np.empty((self.nc + nm, D))
+        Ut = a = um = Uc = z = None
         if half:
-            par = self.X[self._tournament(2 * half)]
-            p1, p2 = par[:half], par[half:]
+            # tournaments: tournament_size distinct members each (random_indices' draws)
+            Ut = rng.random((2 * half, s["tournament_size"]))
             a = rng.uniform(-s["gamma"], 1.0 + s["gamma"], (half, D))
-            ad = a * (p1 - p2)
-            np.add(p2, ad, out=Y[:half])          # a p1 + (1 - a) p2
-            np.subtract(p1, ad, out=Y[half:2 * half])  # a p2 + (1 - a) p1
         if nm:
-            M = Y[2 * half:]
-            M[:] = self.X[(rng.random(nm) * P).astype(np.int64)]
-            cols = random_indices(rng, nm, D, self.n_mut_coords).ravel()
-            rows = np.repeat(np.arange(nm), self.n_mut_coords)
-            M[rows, cols] += self.sigma[cols] * rng.standard_normal(cols.size)
-        return clip(Y, self.lb, self.ub)
+            um = rng.random(nm)
+            Uc = rng.random((nm, self.n_mut_coords))
+            z = rng.standard_normal(nm * self.n_mut_coords)
+        if not half:
+            Ut, a = np.empty((0, 1)), np.empty((0, D))
+        if not nm:
+            um, Uc, z = np.empty(0), np.empty((0, 1)), np.empty(0)
+        return _offspring(self.X, self.f, Ut, a, um, Uc, z, half, nm, self.n_mut_coords,
+                          self.sigma, self.lb, self.ub)
 
     def tell(self, X, f):
         if self.X is None:
             self.X, self.f = X.copy(), f.copy()
             return
-        allX = np.vstack([self.X, X])
         allf = np.concatenate([self.f, f])
-        keep = np.argsort(allf, kind="stable")[: self.settings["pop_size"]]
-        self.X, self.f = allX[keep], allf[keep]
+        keep = np.argsort(allf, kind="stable")
+        self.X, self.f = _survivors(self.X, X, allf, keep, self.settings["pop_size"])
