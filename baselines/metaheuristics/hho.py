@@ -27,7 +27,13 @@ code. All hawks move together: one iteration scores
 the moved hawks, then the dive candidates Y, then the Levy candidates Z of
 the hawks whose Y failed, so each iteration is up to three batches. A hawk
 whose position did not change is not re-scored (the cost is deterministic).
-The per-hawk rules run in one compiled kernel over the pod (:func:`_hho_moves`).
+The per-hawk rules run in one compiled kernel over the pod (:func:`_hho_moves`);
+the bookkeeping of the batches (costs, stale hawks, greedy dive replacements),
+the pod's mean and the Levy candidates Z are compiled kernels too. The random
+draws and the power |v|^(1/beta) of Eq. (9) stay numpy's calls, and the
+kernels perform the same floating-point operations in the same order as the
+array expressions they stand for (the mean sums in numpy's order), so seeded
+runs give the same numbers as a plain numpy formulation.
 t / T = FEs used / MaxFEs when the energies are drawn. All candidates,
 including Y and Z, are clipped to the box.
 """
@@ -38,19 +44,25 @@ import math
 import numpy as np
 from numba import njit
 
+from planners._mode_kernels import column_mean
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip, uniform_population
+from ._common import uniform_population
 
 __all__ = ["HHO", "levy_flight"]
 
 
+def _levy_sigma(beta: float) -> float:
+    """Mantegna's sigma_u of Eq. (9)."""
+    return (math.gamma(1 + beta) * math.sin(math.pi * beta / 2)
+            / (math.gamma((1 + beta) / 2) * beta * 2 ** ((beta - 1) / 2))) ** (1 / beta)
+
+
 def levy_flight(rng: np.random.Generator, shape, beta: float = 1.5, scale: float = 0.01) -> np.ndarray:
     """Levy-flight steps of HHO Eq. (9) (Mantegna's algorithm), array of ``shape``."""
-    sigma = (math.gamma(1 + beta) * math.sin(math.pi * beta / 2)
-             / (math.gamma((1 + beta) / 2) * beta * 2 ** ((beta - 1) / 2))) ** (1 / beta)
+    sigma = _levy_sigma(beta)
     u = rng.standard_normal(shape) * sigma
     v = rng.standard_normal(shape)
     return scale * u / np.abs(v) ** (1 / beta)
@@ -105,6 +117,103 @@ def _hho_moves(X, Xr, Xm, U, limit, lb, ub):
     return new, dive, E
 
 
+@njit(cache=True)
+def _argmin(f):
+    """np.argmin of a 1-d array: the first least entry, or the first NaN."""
+    k = 0
+    for i in range(1, f.size):
+        if f[k] != f[k]:
+            break
+        if f[i] != f[i] or f[i] < f[k]:
+            k = i
+    return k
+
+
+@njit(cache=True)
+def _set_costs(f, stale, rows, fb):
+    """The scored hawks' costs are known; returns the index of the best hawk (np.argmin)."""
+    for m in range(rows.size):
+        f[rows[m]] = fb[m]
+        stale[rows[m]] = False
+    return _argmin(f)
+
+
+@njit(cache=True)
+def _stale_rows(X, stale):
+    """The hawks whose cost is not known yet and their positions."""
+    rows = np.flatnonzero(stale)
+    return rows, X[rows]
+
+
+@njit(cache=True)
+def _hho_step(X, stale, Xr, U, limit, lb, ub):
+    """:func:`_hho_moves` with X_m = X.mean(axis=0) (numpy's summation order), then every
+    hawk that is not diving takes its new position (and becomes stale); returns E, the
+    diving hawks and their candidates Y."""
+    new, dive, E = _hho_moves(X, Xr, column_mean(X), U, limit, lb, ub)
+    n, d = X.shape
+    nd = 0
+    for i in range(n):
+        if dive[i]:
+            nd += 1
+    idx = np.empty(nd, np.int64)
+    Y = np.empty((nd, d))
+    m = 0
+    for i in range(n):
+        if dive[i]:
+            idx[m] = i
+            for j in range(d):
+                Y[m, j] = new[i, j]
+            m += 1
+        else:
+            for j in range(d):
+                X[i, j] = new[i, j]
+            stale[i] = True
+    return E, idx, Y
+
+
+@njit(cache=True)
+def _keep_better(X, f, dive, Xb, fb):
+    """Each diving hawk takes its candidate if strictly better (Eq. 10); returns the
+    hawks whose candidate failed and those candidates."""
+    d = X.shape[1]
+    nf = 0
+    for m in range(dive.size):
+        if not fb[m] < f[dive[m]]:
+            nf += 1
+    idx = np.empty(nf, np.int64)
+    Y = np.empty((nf, d))
+    q = 0
+    for m in range(dive.size):
+        h = dive[m]
+        if fb[m] < f[h]:
+            for j in range(d):
+                X[h, j] = Xb[m, j]
+            f[h] = fb[m]
+        else:
+            idx[q] = h
+            for j in range(d):
+                Y[q, j] = Xb[m, j]
+            q += 1
+    return idx, Y
+
+
+@njit(cache=True, error_model="numpy")    # |v| = 0 gives an infinite step, as in numpy
+def _levy_candidates(Y, S, u, pw, sigma, scale, lb, ub):
+    """Z = clip(Y + S * LF) with LF = scale * (u sigma) / pw, pw = |v|^(1/beta) (Eq. 8-9)."""
+    n, d = Y.shape
+    Z = np.empty((n, d))
+    for i in range(n):
+        for j in range(d):
+            z = Y[i, j] + S[i, j] * (scale * (u[i, j] * sigma) / pw[i, j])
+            if z != z or z < lb[j]:     # np.fmax(z, lb): NaN goes to the lower bound
+                z = lb[j]
+            if z > ub[j]:
+                z = ub[j]
+            Z[i, j] = z
+    return Z
+
+
 @register
 class HHO(AskTellPlanner):
     """Harris Hawks Optimization; ``self.iterations`` counts complete iterations."""
@@ -138,40 +247,34 @@ class HHO(AskTellPlanner):
         self._generation = 0
         self.last_energy: np.ndarray | None = None
         self.last_limit: float | None = None
+        self._sigma = float(_levy_sigma(self.settings["levy_beta"]))
 
     # ------------------------------------------------------------ one iteration
-    def _update_rabbit(self) -> None:
-        i = int(np.argmin(self.f))
+    def _update_rabbit(self, i: int | None = None) -> None:
+        if i is None:
+            i = _argmin(self.f)
         if self.f[i] < self.rabbit_f:
             self.rabbit_f, self.rabbit = float(self.f[i]), self.X[i].copy()
 
-    def _move(self) -> None:
-        """Draw energies and move every hawk (Eqs. 1-12); prepares the dive candidates Y."""
-        self._update_rabbit()
+    def _move(self, i: int | None = None) -> None:
+        """Draw energies and move every hawk (Eqs. 1-12); prepares the dive candidates Y.
+        ``i``: the best hawk's index, if already known."""
+        self._update_rabbit(i)
         p, s, n = self.problem, self.settings, self.n
         limit = s["energy"] * max(0.0, 1.0 - p.fes / p.max_fes)
         U = self.rng.random((9, n))        # E0, J, q, r, r1, r2, r3, r4, random hawk
-        Xm = self.X.mean(axis=0)
-        new, dive, E = _hho_moves(self.X, self.rabbit, Xm, U, limit, self.lb, self.ub)
+        E, self._dive, self._Y = _hho_step(self.X, self.stale, self.rabbit, U, limit, self.lb, self.ub)
         self.last_energy, self.last_limit = E, limit
-        moved = ~dive
-        self.X[moved] = new[moved]
-        self.stale |= moved
-        self._dive = np.flatnonzero(dive)
-        if self._dive.size:
-            self._Y = new[self._dive]
-            self._stage = "dive_y"
-        else:
-            self._stage = "move"
+        self._stage = "dive_y" if self._dive.size else "move"
         self._generation += 1
         self.info["dives"] = self.info.get("dives", 0) + int(self._dive.size)
 
     def ask(self) -> np.ndarray:
         while True:
             if self._stage == "move":
-                self._rows = np.flatnonzero(self.stale)
+                self._rows, batch = _stale_rows(self.X, self.stale)
                 if self._rows.size:
-                    return self.X[self._rows]
+                    return batch
                 self._move()             # every hawk's cost is known: next iteration
             elif self._stage == "dive_y":
                 return self._Y
@@ -180,27 +283,22 @@ class HHO(AskTellPlanner):
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         if self._stage == "move":
-            self.f[self._rows] = f
-            self.stale[self._rows] = False
-            self._move()
+            self._move(_set_costs(self.f, self.stale, self._rows, f))
         elif self._stage == "dive_y":
-            ok = f < self.f[self._dive]
-            keep = self._dive[ok]
-            self.X[keep], self.f[keep] = X[ok], f[ok]
-            failed = ~ok
-            if failed.any():             # Eq. (8): Levy dive from Y for the hawks whose Y failed
-                self._dive = self._dive[failed]
-                Y = X[failed]
+            failed, Y = _keep_better(self.X, self.f, self._dive, X, f)
+            if failed.size:              # Eq. (8): Levy dive from Y for the hawks whose Y failed
+                self._dive = failed
                 S = self.rng.random(Y.shape)
-                LF = levy_flight(self.rng, Y.shape, self.settings["levy_beta"], self.settings["levy_scale"])
-                self._Z = clip(Y + S * LF, self.lb, self.ub)
+                beta = self.settings["levy_beta"]
+                u = self.rng.standard_normal(Y.shape)
+                v = self.rng.standard_normal(Y.shape)
+                self._Z = _levy_candidates(Y, S, u, np.abs(v) ** (1 / beta), self._sigma,
+                                           float(self.settings["levy_scale"]), self.lb, self.ub)
                 self._stage = "dive_z"
             else:
                 self._stage = "move"
         else:
-            ok = f < self.f[self._dive]
-            keep = self._dive[ok]
-            self.X[keep], self.f[keep] = X[ok], f[ok]
+            _keep_better(self.X, self.f, self._dive, X, f)
             self._stage = "move"
 
     def solve(self, problem: Problem, rng: np.random.Generator) -> None:
