@@ -26,8 +26,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
-           "diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take", "draw_parameters",
-           "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up"]
+           "diversity", "centroid_diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take",
+           "draw_parameters", "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up"]
 
 _PW_BLOCK = 128
 
@@ -355,6 +355,12 @@ def select_and_update(X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id,
 
 
 @njit(cache=True)
+def centroid_diversity(X, diag):
+    """:func:`diversity` around the centroid ``X.mean(axis=0)``."""
+    return diversity(X, column_mean(X), diag)
+
+
+@njit(cache=True)
 def column_mean(X):
     """``X.mean(axis=0)``: numpy reduces a C-contiguous array over axis 0 row by row
     (sequential sums per column), then divides by the row count; a single column
@@ -409,6 +415,7 @@ def warm_up() -> None:
     select_and_update(X, v, i, X, v, v, v, i, v, v, 0, X, 1, 0, np.zeros(3, np.int64), 3, True)
     diversity(X, v, 1.0)
     column_mean(X)
+    centroid_diversity(X, 1.0)
     cauchy_fill(v, v, 0.1, cauchy_arg(v), i)
     take(X, v, i, i)
     clip_box(v, v, v)

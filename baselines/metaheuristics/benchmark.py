@@ -137,6 +137,7 @@ def main(argv=None) -> int:
     print(head)
     print("-" * len(head))
     worst = 0.0
+    score_per_it = {}
     for n in names:
         measure(n, args.map, 300, args.seed)  # warm-up (imports, compilation)
         runs = [measure(n, args.map, args.fes, args.seed) for _ in range(max(args.repeat, 1))]
@@ -144,6 +145,7 @@ def main(argv=None) -> int:
         its = r["iterations"]
         ratio = r["own"] / max(r["score"], 1e-12)
         worst = max(worst, ratio)
+        score_per_it[n] = r["score"] / its
         print(f"{n:<9}{its:>7}{r['rows'] / its:>9.1f}{1e3 * r['own'] / its:>11.3f}"
               f"{1e3 * r['score'] / its:>13.3f}{ratio:>11.2f}{r['own'] / its / s30:>13.2f}"
               f"  {'yes' if ratio <= 1.0 else 'NO'}", flush=True)
@@ -151,8 +153,7 @@ def main(argv=None) -> int:
     if "CMAES" in names:
         t, lam = cma_floor(args.map, seed=args.seed)
         print(f"CMAES: cma's own ask + tell + stop alone (trivial objective): {1e3 * t:.3f} ms per "
-              f"iteration of {lam}, about {t / (s30 * lam / 30):.1f}x the time of scoring {lam} "
-              f"paths (pro rata from 30)")
+              f"iteration of {lam}, {t / score_per_it['CMAES']:.2f}x CMAES's scoring per iteration")
     return 0
 
 

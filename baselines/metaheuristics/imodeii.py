@@ -63,7 +63,7 @@ class IMODEII(MODE):
     def _diversity(self) -> float:
         """Mean distance of the population to its centroid over the bounds' diagonal."""
         X = self.state.X
-        return float(_k.diversity(X, _k.column_mean(X), self._diag))
+        return float(_k.centroid_diversity(X, self._diag))
 
     def _rl_state(self, improved: bool) -> int:
         d = self._diversity()
@@ -93,10 +93,11 @@ class IMODEII(MODE):
         if rng.random() < self.settings["epsilon"]:
             a = int(rng.integers(N_OPS))
         else:
-            q = self._Q[self._s]
-            best = np.flatnonzero(q == q.max())
+            q = self._Q[self._s].tolist()
+            m = max(q)
+            best = [i for i, v in enumerate(q) if v == m]
             # = rng.choice(best), a uniform tie-break (no draw when there is no tie)
-            a = int(best[rng.integers(best.size)]) if best.size > 1 else int(best[0])
+            a = best[int(rng.integers(len(best)))] if len(best) > 1 else best[0]
         self._a = a
         self.info["lead_counts"][a] += 1
         return self._lead_probs[a]
@@ -110,9 +111,8 @@ class IMODEII(MODE):
         f_before_min = float(st.f.min())
         super()._generation()
         # reward: the generation's improvement rate over all children (core passes per-op rates)
-        rates, counts = self._pending_rates, self._last_op_counts
-        n = int(counts.sum())
-        r = float((rates * counts).sum() / max(float(n), 1.0))
+        rates, counts = self._pending_rates.tolist(), self._last_op_counts.tolist()
+        r = sum(x * c for x, c in zip(rates, counts)) / max(float(sum(counts)), 1.0)
         best = float(st.f.min())
         improved = best < min(self._best_before, f_before_min)
         self._best_before = best
