@@ -16,6 +16,7 @@ import traceback
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .cost import DEFAULT_BETA, DEFAULT_SPLINE_POINTS
 from .maps import Map, get_map
@@ -68,7 +69,11 @@ def run(planner: str, map_: str | Map, seed: int, *, budget_scale: float = 1.0,
     plan: PolylinePlan | None = None
     t0 = time.perf_counter()
     try:
-        plan = algo.solve(problem, rng)
+        # One BLAS thread: scipy's SLSQP (the MODE core's local search) calls
+        # BLAS/LAPACK, whose results with several threads differ in the last
+        # bits, so a seeded run would depend on the machine's cores.
+        with threadpool_limits(limits=1):
+            plan = algo.solve(problem, rng)
     except BudgetExhausted:
         pass
     except Exception as e:  # a failing planner is a recorded failure, not a crash

@@ -69,10 +69,13 @@ def measure(name: str, map_id: str = "M50", fes: int | None = None, seed: int = 
             spent[0] += time.perf_counter() - t
 
     problem.evaluate = timed_evaluate          # the planner sees the same method, timed
+    from threadpoolctl import threadpool_limits
+
     algo = get_planner(name)()
     t0 = time.perf_counter()
     try:
-        algo.solve(problem, np.random.default_rng(seed))
+        with threadpool_limits(limits=1):      # as rp2b.runner.run does
+            algo.solve(problem, np.random.default_rng(seed))
     except BudgetExhausted:
         pass
     total = time.perf_counter() - t0
