@@ -9,7 +9,8 @@ The API is deliberately small and stable:
 
 - :func:`uniform_population` -- P points drawn uniformly in the box;
 - :func:`clip` -- project rows onto the box (the bound handling of every
-  baseline unless its module says otherwise);
+  baseline unless its module says otherwise); :func:`clip_value` is the same
+  for one coordinate inside compiled kernels;
 - :func:`random_indices` -- for each row, k distinct random indices of a
   pool, optionally excluding the row's own index (DE's r1, r2, r3);
 - :func:`roulette` -- fitness-proportional picks;
@@ -32,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["uniform_population", "clip", "random_indices", "roulette", "linear_schedule"]
+__all__ = ["uniform_population", "clip", "clip_value", "random_indices", "roulette", "linear_schedule"]
 
 
 def uniform_population(rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
@@ -47,6 +48,17 @@ def clip(X: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
     Y = np.fmax(X, lb)          # fmax: a NaN coordinate is put on the lower bound, never evaluated
     np.minimum(Y, ub, out=Y)
     return Y
+
+
+@njit(cache=True)
+def clip_value(y, lo, hi):
+    """One coordinate of :func:`clip`, for compiled kernels: NaN or below ``lo``
+    becomes ``lo`` (as ``np.fmax``), above ``hi`` becomes ``hi``."""
+    if y != y or y < lo:
+        y = lo
+    if y > hi:
+        y = hi
+    return y
 
 
 @njit(cache=True)

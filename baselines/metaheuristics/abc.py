@@ -39,7 +39,7 @@ from planners._mode_kernels import pairwise_sum
 from rp2b.planner import Planner, SettingsError
 from rp2b.registry import register
 
-from ._common import uniform_population
+from ._common import clip_value, uniform_population
 
 
 def abc_fitness(f: np.ndarray) -> np.ndarray:
@@ -66,11 +66,7 @@ def _moves(X, src, u, a, lb, ub):
         V[i, j] = V[i, j] + phi * (X[s, j] - X[k, j])
         for d in range(D):
             y = V[i, d]
-            if y != y or y < lb[d]:      # np.fmax(y, lb): NaN goes to the lower bound
-                y = lb[d]
-            if y > ub[d]:
-                y = ub[d]
-            V[i, d] = y
+            V[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return V
 
 

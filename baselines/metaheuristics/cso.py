@@ -32,7 +32,7 @@ from numba import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import uniform_population
+from ._common import clip_value, uniform_population
 
 _EPS = np.finfo(float).tiny
 _EXP_MAX = 500.0  # keeps exp() and the moves finite; any such factor already throws the move onto the bounds
@@ -96,11 +96,7 @@ def _moves(X, f, R, H, C, mate, mother, k, r2, eR, e1, e2, u, Z, fl_min, fl_max,
     for i in range(Y.shape[0]):
         for d in range(D):
             y = Y[i, d]
-            if y != y or y < lb[d]:     # np.fmax(y, lb): NaN goes to the lower bound
-                y = lb[d]
-            if y > ub[d]:
-                y = ub[d]
-            Y[i, d] = y
+            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return Y
 
 

@@ -37,7 +37,7 @@ from numba import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import _distinct, uniform_population
+from ._common import _distinct, clip_value, uniform_population
 
 
 @njit(cache=True)
@@ -85,11 +85,7 @@ def _offspring(X, f, Ut, a, um, Uc, z, half, nm, n_coords, sigma, lb, ub):
     for i in range(Y.shape[0]):
         for d in range(D):
             y = Y[i, d]
-            if y != y or y < lb[d]:
-                y = lb[d]
-            if y > ub[d]:
-                y = ub[d]
-            Y[i, d] = y
+            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return Y
 
 

@@ -30,7 +30,7 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import linear_schedule, uniform_population
+from ._common import clip_value, linear_schedule, uniform_population
 
 __all__ = ["GWO"]
 
@@ -67,11 +67,7 @@ def _hunt(leaders, leader_f, X, pool_f, order, W, R, a, lb, ub):
                 C = R[3 + k, i, d] * 2.0                    # Eq. (3.4)
                 acc += abs(C * L[k, d] - w) * A             # A_k D_k, Eq. (3.5)
             y = (ls[d] - acc) / 3.0                         # Eqs. (3.6)-(3.7)
-            if y != y or y < lb[d]:
-                y = lb[d]
-            if y > ub[d]:
-                y = ub[d]
-            Y[i, d] = y
+            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return L, Lf, Y
 
 

@@ -49,7 +49,7 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import uniform_population
+from ._common import clip_value, uniform_population
 
 __all__ = ["HHO", "levy_flight"]
 
@@ -206,11 +206,7 @@ def _levy_candidates(Y, S, u, pw, sigma, scale, lb, ub):
     for i in range(n):
         for j in range(d):
             z = Y[i, j] + S[i, j] * (scale * (u[i, j] * sigma) / pw[i, j])
-            if z != z or z < lb[j]:     # np.fmax(z, lb): NaN goes to the lower bound
-                z = lb[j]
-            if z > ub[j]:
-                z = ub[j]
-            Z[i, j] = z
+            Z[i, j] = clip_value(z, lb[j], ub[j])   # as _common.clip
     return Z
 
 

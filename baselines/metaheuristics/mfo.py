@@ -34,7 +34,7 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import linear_schedule, uniform_population
+from ._common import clip_value, linear_schedule, uniform_population
 
 __all__ = ["MFO"]
 
@@ -80,11 +80,7 @@ def _spiral(M, F, flame_no, E, C, lb, ub):
         for d in range(D):
             fj = F[j, d]
             y = abs(fj - M[i, d]) * E[i, d] * C[i, d] + fj
-            if y != y or y < lb[d]:
-                y = lb[d]
-            if y > ub[d]:
-                y = ub[d]
-            Y[i, d] = y
+            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return Y
 
 

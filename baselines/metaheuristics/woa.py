@@ -34,7 +34,7 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import linear_schedule, uniform_population
+from ._common import clip_value, linear_schedule, uniform_population
 
 __all__ = ["WOA"]
 
@@ -88,11 +88,7 @@ def _moves(X, Xs, U, a, E, Cs, p_cut, lb, ub):
             else:
                 ref = X[k, d] if explore else Xs[d]
                 y = ref - A * abs(C * ref - x)
-            if y != y or y < lb[d]:
-                y = lb[d]
-            if y > ub[d]:
-                y = ub[d]
-            Y[i, d] = y
+            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return Y
 
 
