@@ -38,17 +38,7 @@ from numba import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import linear_schedule, random_indices, uniform_population
-
-
-@njit(cache=True)
-def _box(y, lo, hi):
-    """``_common.clip`` of one coordinate: np.fmax(y, lo) (NaN goes to lo), then np.minimum(., hi)."""
-    if y != y or y < lo:
-        y = lo
-    if y > hi:
-        y = hi
-    return y
+from ._common import clip_value, linear_schedule, random_indices, uniform_population
 
 
 @njit(cache=True)
@@ -71,7 +61,7 @@ def _ask_moves(X, V, seek, trace, nc, cols, sgn, R, w, c, f_lo, f_hi, best_x, vm
                 col = cols[row, m]
                 out[row, col] = out[row, col] * (f_lo if sgn[row * k + m] < 0.5 else f_hi)
             for d in range(D):
-                out[row, d] = _box(out[row, d], lb[d], ub[d])
+                out[row, d] = clip_value(out[row, d], lb[d], ub[d])
     base = ns * nc
     for i in range(nt):
         t = trace[i]
@@ -84,7 +74,7 @@ def _ask_moves(X, V, seek, trace, nc, cols, sgn, R, w, c, f_lo, f_hi, best_x, vm
             elif v > vmax[d]:
                 v = vmax[d]
             V[t, d] = v
-            out[base + i, d] = _box(X[t, d] + v, lb[d], ub[d])
+            out[base + i, d] = clip_value(X[t, d] + v, lb[d], ub[d])
     return out
 
 
