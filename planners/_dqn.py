@@ -48,51 +48,6 @@ class QNetwork(nn.Module):
         return F.linear(h, l3.weight, l3.bias)
 
 
-class ReplayMemory:
-    """Ring buffer of transitions (scaled s, a, r, scaled s', done)."""
-
-    def __init__(self, capacity: int):
-        self.capacity = int(capacity)
-        self.S = np.zeros((self.capacity, 2), np.float32)
-        self.A = np.zeros(self.capacity, np.int64)
-        self.R = np.zeros(self.capacity, np.float32)
-        self.S2 = np.zeros((self.capacity, 2), np.float32)
-        self.D = np.zeros(self.capacity, np.float32)
-        self.size = 0
-        self.pos = 0
-
-    def push(self, s, a, r, s2, done) -> None:
-        n = len(a)
-        if n == 0:
-            return
-        if n > self.capacity:  # only the newest transitions survive anyway
-            s, a, r, s2, done = s[-self.capacity:], a[-self.capacity:], r[-self.capacity:], \
-                s2[-self.capacity:], done[-self.capacity:]
-            n = self.capacity
-        idx = (self.pos + np.arange(n)) % self.capacity
-        self.S[idx], self.A[idx], self.R[idx], self.S2[idx], self.D[idx] = s, a, r, s2, done
-        self.pos = int((self.pos + n) % self.capacity)
-        self.size = min(self.size + n, self.capacity)
-
-    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        return rng.choice(self.size, size=min(n, self.size), replace=False)
-
-    def state(self) -> dict:
-        return {"S": torch.from_numpy(self.S.copy()), "A": torch.from_numpy(self.A.copy()),
-                "R": torch.from_numpy(self.R.copy()), "S2": torch.from_numpy(self.S2.copy()),
-                "D": torch.from_numpy(self.D.copy()), "size": self.size, "pos": self.pos}
-
-    def load(self, d: dict) -> None:
-        if d["S"].shape[0] != self.capacity:
-            raise ValueError(f"replay memory capacity {d['S'].shape[0]} != {self.capacity}")
-        self.S[...] = d["S"].numpy()
-        self.A[...] = d["A"].numpy()
-        self.R[...] = d["R"].numpy()
-        self.S2[...] = d["S2"].numpy()
-        self.D[...] = d["D"].numpy()
-        self.size, self.pos = int(d["size"]), int(d["pos"])
-
-
 @numba.njit(cache=True)
 def push_scaled(S, A, R, S2, D, pos, s, a, r, s2, done, origin, res, lo, span):  # pragma: no cover
     """Write transitions into the ring buffers from ``pos`` on (wrapping around).
@@ -112,6 +67,52 @@ def push_scaled(S, A, R, S2, D, pos, s, a, r, s2, done, origin, res, lo, span): 
         A[i] = a[t]
         R[i] = np.float32(r[t])
         D[i] = np.float32(1.0) if done[t] else np.float32(0.0)
+
+
+class ReplayMemory:
+    """Ring buffer of transitions (scaled s, a, r, scaled s', done)."""
+
+    def __init__(self, capacity: int):
+        self.capacity = int(capacity)
+        self.S = np.zeros((self.capacity, 2), np.float32)
+        self.A = np.zeros(self.capacity, np.int64)
+        self.R = np.zeros(self.capacity, np.float32)
+        self.S2 = np.zeros((self.capacity, 2), np.float32)
+        self.D = np.zeros(self.capacity, np.float32)
+        self.size = 0
+        self.pos = 0
+
+    def push(self, s, a, r, s2, done, origin, res, lo, span) -> None:
+        """Append transitions with cells s, s2 (n, 2); their centres origin + cell * res are
+        stored scaled to [-1, 1] over the box lo + [0, span] (as :meth:`DQNAgent.scale`)."""
+        n = len(a)
+        if n == 0:
+            return
+        k = min(n, self.capacity)          # only the newest transitions survive anyway
+        push_scaled(self.S, self.A, self.R, self.S2, self.D, self.pos,
+                    np.ascontiguousarray(s[-k:], np.int64), np.ascontiguousarray(a[-k:], np.int64),
+                    np.ascontiguousarray(r[-k:], np.float64), np.ascontiguousarray(s2[-k:], np.int64),
+                    np.ascontiguousarray(done[-k:], np.bool_), origin, res, lo, span)
+        self.pos = int((self.pos + k) % self.capacity)
+        self.size = min(self.size + k, self.capacity)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return rng.choice(self.size, size=min(n, self.size), replace=False)
+
+    def state(self) -> dict:
+        return {"S": torch.from_numpy(self.S.copy()), "A": torch.from_numpy(self.A.copy()),
+                "R": torch.from_numpy(self.R.copy()), "S2": torch.from_numpy(self.S2.copy()),
+                "D": torch.from_numpy(self.D.copy()), "size": self.size, "pos": self.pos}
+
+    def load(self, d: dict) -> None:
+        if d["S"].shape[0] != self.capacity:
+            raise ValueError(f"replay memory capacity {d['S'].shape[0]} != {self.capacity}")
+        self.S[...] = d["S"].numpy()
+        self.A[...] = d["A"].numpy()
+        self.R[...] = d["R"].numpy()
+        self.S2[...] = d["S2"].numpy()
+        self.D[...] = d["D"].numpy()
+        self.size, self.pos = int(d["size"]), int(d["pos"])
 
 
 class DQNAgent:
@@ -154,18 +155,8 @@ class DQNAgent:
                 pt.copy_(pm)
 
     def remember(self, s, a, r, s2, done) -> None:
-        """Push transitions with cells s, s2 (their centres scaled as :meth:`scale` does)."""
-        n = len(a)
-        if n == 0:
-            return
-        w, m = self.world, self.memory
-        k = min(n, m.capacity)          # only the newest transitions survive anyway
-        push_scaled(m.S, m.A, m.R, m.S2, m.D, m.pos,
-                    np.ascontiguousarray(s[-k:], np.int64), np.ascontiguousarray(a[-k:], np.int64),
-                    np.ascontiguousarray(r[-k:], np.float64), np.ascontiguousarray(s2[-k:], np.int64),
-                    np.ascontiguousarray(done[-k:], np.bool_), w.origin, w.res, self._lo, self._span)
-        m.pos = int((m.pos + k) % m.capacity)
-        m.size = min(m.size + k, m.capacity)
+        w = self.world
+        self.memory.push(s, a, r, s2, done, w.origin, w.res, self._lo, self._span)
 
     def loss_on(self, idx: np.ndarray) -> torch.Tensor:
         m = self.memory

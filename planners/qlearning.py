@@ -23,10 +23,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from rp2b.grid import rasterize
+from rp2b.grid import _round_half_away, rasterize
 from rp2b.maps import Map
 
-__all__ = ["GridWorld", "QTable", "q_updates", "greedy_rollout", "action_steps", "resample_cells",
+__all__ = ["GridWorld", "QTable", "q_updates", "step", "greedy_rollout", "action_steps", "resample_cells",
            "path_pairs", "fill_rewards", "gather_cached", "scatter_rows", "valid_transitions"]
 
 
@@ -60,6 +60,28 @@ def q_updates(Q, s, a, r, s2, done, alpha, gamma):  # pragma: no cover - compile
         Q[iy, ix, a[t]] = q + alpha * (r[t] + gamma * fut - q)
 
 
+#: outcome of one cell step (:func:`step`)
+MOVED, REFUSED, AT_GOAL = 0, 1, 2
+
+
+@numba.njit(cache=True)
+def step(cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
+    """One step of action ``a`` from cell (cx, cy): the new cell and the outcome.
+
+    Reaching the goal cell is AT_GOAL; leaving the grid or entering an
+    occupied cell is REFUSED and leaves the cell unchanged; anything else is
+    MOVED.
+    """
+    ny, nx = occ.shape
+    jx = cx + steps[a, 0]
+    jy = cy + steps[a, 1]
+    if jx == goal[0] and jy == goal[1]:
+        return jx, jy, AT_GOAL
+    if jx < 0 or jx >= nx or jy < 0 or jy >= ny or occ[jy, jx]:
+        return cx, cy, REFUSED
+    return jx, jy, MOVED
+
+
 @numba.njit(cache=True)
 def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover - compiled
     """Algorithm 3: argmax-Q moves from ``start`` for at most ``max_steps`` steps.
@@ -68,7 +90,7 @@ def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover -
     unchanged. Returns (cells visited after the start, excluding the goal;
     count; reached goal).
     """
-    ny, nx, na = Q.shape
+    na = Q.shape[2]
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
     n = 0
@@ -79,13 +101,11 @@ def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover -
             if Q[cy, cx, b] > bv:
                 bv = Q[cy, cx, b]
                 best = b
-        nxp = cx + steps[best, 0]
-        nyp = cy + steps[best, 1]
-        if nxp == goal[0] and nyp == goal[1]:
+        cx, cy, outcome = step(cx, cy, best, steps, goal, occ)
+        if outcome == AT_GOAL:
             return out, n, True
-        if nxp < 0 or nxp >= nx or nyp < 0 or nyp >= ny or occ[nyp, nxp]:
+        if outcome == REFUSED:
             continue
-        cx, cy = nxp, nyp
         out[n, 0] = cx
         out[n, 1] = cy
         n += 1
@@ -101,7 +121,6 @@ def greedy_rollout_mlp(W1, b1, W2, b2, W3, b3, lo, span, origin, res, occ, start
     or float64; the arithmetic is float64); the input is the cell centre
     scaled to [-1, 1] by ``lo``/``span``. Same contract as :func:`greedy_rollout`.
     """
-    ny, nx = occ.shape
     na = W3.shape[0]
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
@@ -128,13 +147,11 @@ def greedy_rollout_mlp(W1, b1, W2, b2, W3, b3, lo, span, origin, res, occ, start
             if v > bv:
                 bv = v
                 best = b
-        nxp = cx + steps[best, 0]
-        nyp = cy + steps[best, 1]
-        if nxp == goal[0] and nyp == goal[1]:
+        cx, cy, outcome = step(cx, cy, best, steps, goal, occ)
+        if outcome == AT_GOAL:
             return out, n, True
-        if nxp < 0 or nxp >= nx or nyp < 0 or nyp >= ny or occ[nyp, nxp]:
+        if outcome == REFUSED:
             continue
-        cx, cy = nxp, nyp
         out[n, 0] = cx
         out[n, 1] = cy
         n += 1
@@ -150,31 +167,20 @@ def random_walk(occ, start, goal, steps, actions):  # pragma: no cover - compile
     The walk does not depend on Q, so it is computed before any update and
     the rewards of all its moves are queried in one batch.
     """
-    ny, nx = occ.shape
     m = actions.shape[0]
     s = np.empty((m, 2), np.int64)
     s2 = np.empty((m, 2), np.int64)
     kind = np.zeros(m, np.int64)
     cx, cy = start[0], start[1]
     for t in range(m):
-        a = actions[t]
-        jx = cx + steps[a, 0]
-        jy = cy + steps[a, 1]
         s[t, 0] = cx
         s[t, 1] = cy
-        if jx == goal[0] and jy == goal[1]:
-            s2[t, 0] = jx
-            s2[t, 1] = jy
-            kind[t] = 2
+        cx, cy, outcome = step(cx, cy, actions[t], steps, goal, occ)
+        s2[t, 0] = cx
+        s2[t, 1] = cy
+        kind[t] = outcome
+        if outcome == AT_GOAL:
             return s, s2, kind, t + 1
-        if jx < 0 or jx >= nx or jy < 0 or jy >= ny or occ[jy, jx]:
-            s2[t, 0] = cx
-            s2[t, 1] = cy
-            kind[t] = 1
-        else:
-            s2[t, 0] = jx
-            s2[t, 1] = jy
-            cx, cy = jx, jy
     return s, s2, kind, m
 
 
@@ -187,12 +193,7 @@ T_COLS = 8
 @numba.njit(cache=True)
 def _cell(p, o, res, n):  # pragma: no cover - compiled
     """Cell index of coordinate p: MATLAB round((p - o) / res), clipped to [0, n - 1]."""
-    u = (p - o) / res
-    a = abs(u)
-    r = np.floor(a)
-    if a - r >= 0.5:
-        r = r + 1.0
-    c = int(r) if u >= 0.0 else -int(r)
+    c = int(_round_half_away((p - o) / res))
     if c < 0:
         c = 0
     elif c > n - 1:
