@@ -20,12 +20,11 @@ sources as they stand at the start of the phase; when several onlookers pick
 the same source its best candidate is the one compared). Coordinates outside
 the box are clipped.
 
-The random draws are numpy's Generator calls; the moves, the greedy
-replacements, the trial counters and the roulette table run in compiled
-kernels that perform the same floating-point operations in the same order
-as the array expressions they stand for (the fitness sum in numpy's
-pairwise order), so seeded runs give the same numbers as a plain numpy
-formulation.
+The random draws and the onlookers' roulette are numpy calls; the moves,
+the greedy replacements and the trial counters run in compiled kernels that
+perform the same floating-point operations in the same order as the array
+expressions they stand for, so seeded runs give the same numbers as a plain
+numpy formulation.
 
 Settings (paper Table 1): onlookers = popSize, abandon limit
 0.6 * dimSize * popSize, a = 1, population 30.
@@ -35,11 +34,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planners._mode_kernels import pairwise_sum
 from rp2b.planner import Planner, SettingsError
 from rp2b.registry import register
 
-from ._common import clip_value, uniform_population
+from ._common import clip_value, roulette, uniform_population
 
 
 def abc_fitness(f: np.ndarray) -> np.ndarray:
@@ -72,9 +70,8 @@ def _moves(X, src, u, a, lb, ub):
 
 @njit(cache=True)
 def _employed(X, f, trials, V, fv):
-    """Greedy replacement of the employed phase and the onlookers' roulette table:
-    the cumulative probabilities p_i = fit_i / sum fit (last entry set to 1) and a
-    status: 0 = weights unusable (uniform picks), 1 = table non-decreasing, 2 = not."""
+    """Greedy replacement of the employed phase: a candidate replaces its source when
+    strictly better (trial counter reset), else the source's trial counter grows."""
     P, D = X.shape
     for i in range(P):
         if fv[i] < f[i]:
@@ -84,41 +81,6 @@ def _employed(X, f, trials, V, fv):
             trials[i] = 0
         else:
             trials[i] += 1
-    w = np.empty(P)
-    for i in range(P):
-        a = abs(f[i])
-        w[i] = 1.0 / (1.0 + a) if f[i] >= 0 else 1.0 + a
-    s = pairwise_sum(w)
-    c = np.empty(P)
-    if not np.isfinite(s) or s <= 0:
-        return c, 0
-    acc = 0.0
-    for i in range(P):
-        q = w[i] / s
-        acc = q if i == 0 else acc + q
-        c[i] = acc
-    c[P - 1] = 1.0
-    for i in range(1, P):
-        if c[i] < c[i - 1]:
-            return c, 2
-    return c, 1
-
-
-@njit(cache=True)
-def _pick(c, r):
-    """np.minimum(np.searchsorted(c, r, side="right"), c.size - 1) for a non-decreasing c."""
-    n, m = r.size, c.size
-    out = np.empty(n, np.int64)
-    for i in range(n):
-        lo, hi = 0, m                    # first index with c[idx] > r[i]
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if c[mid] <= r[i]:
-                lo = mid + 1
-            else:
-                hi = mid
-        out[i] = min(lo, m - 1)
-    return out
 
 
 @njit(cache=True)
@@ -185,14 +147,9 @@ class ABC(Planner):
             # employed bees
             V = _moves(self.X, idx, rng.random((3, P)), acc, self.lb, self.ub)
             fv = problem.evaluate(V)
-            c, table = _employed(self.X, self.f, trials, V, fv)
+            _employed(self.X, self.f, trials, V, fv)
             # onlooker bees: roulette on the fitness (Eq. 2.1)
-            if table == 0:
-                src = rng.integers(0, P, n_onl)
-            elif table == 1:
-                src = _pick(c, rng.random(n_onl))
-            else:
-                src = np.minimum(np.searchsorted(c, rng.random(n_onl), side="right"), P - 1)
+            src = roulette(rng, abc_fitness(self.f), n_onl)
             V = _moves(self.X, src, rng.random((3, src.size)), acc, self.lb, self.ub)
             fv = problem.evaluate(V)
             i = _onlookers(self.X, self.f, trials, src, V, fv)

@@ -27,13 +27,13 @@ code. All hawks move together: one iteration scores
 the moved hawks, then the dive candidates Y, then the Levy candidates Z of
 the hawks whose Y failed, so each iteration is up to three batches. A hawk
 whose position did not change is not re-scored (the cost is deterministic).
-The per-hawk rules run in one compiled kernel over the pod (:func:`_hho_moves`);
-the bookkeeping of the batches (costs, stale hawks, greedy dive replacements),
-the pod's mean and the Levy candidates Z are compiled kernels too. The random
-draws and the power |v|^(1/beta) of Eq. (9) stay numpy's calls, and the
-kernels perform the same floating-point operations in the same order as the
-array expressions they stand for (the mean sums in numpy's order), so seeded
-runs give the same numbers as a plain numpy formulation.
+The per-hawk rules run in one compiled kernel over the pod (:func:`_hho_moves`,
+with the pod's mean summed in numpy's order and the moved hawks applied in
+the same pass), and the greedy dive replacements are a kernel too; the random
+draws and the Levy steps of Eq. (9) stay numpy's calls, and the kernels
+perform the same floating-point operations in the same order as the array
+expressions they stand for, so seeded runs give the same numbers as a plain
+numpy formulation.
 t / T = FEs used / MaxFEs when the energies are drawn. All candidates,
 including Y and Z, are clipped to the box.
 """
@@ -49,20 +49,15 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip_value, uniform_population
+from ._common import clip, uniform_population
 
 __all__ = ["HHO", "levy_flight"]
 
 
-def _levy_sigma(beta: float) -> float:
-    """Mantegna's sigma_u of Eq. (9)."""
-    return (math.gamma(1 + beta) * math.sin(math.pi * beta / 2)
-            / (math.gamma((1 + beta) / 2) * beta * 2 ** ((beta - 1) / 2))) ** (1 / beta)
-
-
 def levy_flight(rng: np.random.Generator, shape, beta: float = 1.5, scale: float = 0.01) -> np.ndarray:
     """Levy-flight steps of HHO Eq. (9) (Mantegna's algorithm), array of ``shape``."""
-    sigma = _levy_sigma(beta)
+    sigma = (math.gamma(1 + beta) * math.sin(math.pi * beta / 2)
+             / (math.gamma((1 + beta) / 2) * beta * 2 ** ((beta - 1) / 2))) ** (1 / beta)
     u = rng.standard_normal(shape) * sigma
     v = rng.standard_normal(shape)
     return scale * u / np.abs(v) ** (1 / beta)
@@ -118,34 +113,6 @@ def _hho_moves(X, Xr, Xm, U, limit, lb, ub):
 
 
 @njit(cache=True)
-def _argmin(f):
-    """np.argmin of a 1-d array: the first least entry, or the first NaN."""
-    k = 0
-    for i in range(1, f.size):
-        if f[k] != f[k]:
-            break
-        if f[i] != f[i] or f[i] < f[k]:
-            k = i
-    return k
-
-
-@njit(cache=True)
-def _set_costs(f, stale, rows, fb):
-    """The scored hawks' costs are known; returns the index of the best hawk (np.argmin)."""
-    for m in range(rows.size):
-        f[rows[m]] = fb[m]
-        stale[rows[m]] = False
-    return _argmin(f)
-
-
-@njit(cache=True)
-def _stale_rows(X, stale):
-    """The hawks whose cost is not known yet and their positions."""
-    rows = np.flatnonzero(stale)
-    return rows, X[rows]
-
-
-@njit(cache=True)
 def _hho_step(X, stale, Xr, U, limit, lb, ub):
     """:func:`_hho_moves` with X_m = X.mean(axis=0) (numpy's summation order), then every
     hawk that is not diving takes its new position (and becomes stale); returns E, the
@@ -198,18 +165,6 @@ def _keep_better(X, f, dive, Xb, fb):
     return idx, Y
 
 
-@njit(cache=True, error_model="numpy")    # |v| = 0 gives an infinite step, as in numpy
-def _levy_candidates(Y, S, u, pw, sigma, scale, lb, ub):
-    """Z = clip(Y + S * LF) with LF = scale * (u sigma) / pw, pw = |v|^(1/beta) (Eq. 8-9)."""
-    n, d = Y.shape
-    Z = np.empty((n, d))
-    for i in range(n):
-        for j in range(d):
-            z = Y[i, j] + S[i, j] * (scale * (u[i, j] * sigma) / pw[i, j])
-            Z[i, j] = clip_value(z, lb[j], ub[j])   # as _common.clip
-    return Z
-
-
 @register
 class HHO(AskTellPlanner):
     """Harris Hawks Optimization; ``self.iterations`` counts complete iterations."""
@@ -243,19 +198,16 @@ class HHO(AskTellPlanner):
         self._generation = 0
         self.last_energy: np.ndarray | None = None
         self.last_limit: float | None = None
-        self._sigma = float(_levy_sigma(self.settings["levy_beta"]))
 
     # ------------------------------------------------------------ one iteration
-    def _update_rabbit(self, i: int | None = None) -> None:
-        if i is None:
-            i = _argmin(self.f)
+    def _update_rabbit(self) -> None:
+        i = int(np.argmin(self.f))
         if self.f[i] < self.rabbit_f:
             self.rabbit_f, self.rabbit = float(self.f[i]), self.X[i].copy()
 
-    def _move(self, i: int | None = None) -> None:
-        """Draw energies and move every hawk (Eqs. 1-12); prepares the dive candidates Y.
-        ``i``: the best hawk's index, if already known."""
-        self._update_rabbit(i)
+    def _move(self) -> None:
+        """Draw energies and move every hawk (Eqs. 1-12); prepares the dive candidates Y."""
+        self._update_rabbit()
         p, s, n = self.problem, self.settings, self.n
         limit = s["energy"] * max(0.0, 1.0 - p.fes / p.max_fes)
         U = self.rng.random((9, n))        # E0, J, q, r, r1, r2, r3, r4, random hawk
@@ -268,9 +220,9 @@ class HHO(AskTellPlanner):
     def ask(self) -> np.ndarray:
         while True:
             if self._stage == "move":
-                self._rows, batch = _stale_rows(self.X, self.stale)
+                self._rows = np.flatnonzero(self.stale)
                 if self._rows.size:
-                    return batch
+                    return self.X[self._rows]
                 self._move()             # every hawk's cost is known: next iteration
             elif self._stage == "dive_y":
                 return self._Y
@@ -279,17 +231,16 @@ class HHO(AskTellPlanner):
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         if self._stage == "move":
-            self._move(_set_costs(self.f, self.stale, self._rows, f))
+            self.f[self._rows] = f
+            self.stale[self._rows] = False
+            self._move()
         elif self._stage == "dive_y":
             failed, Y = _keep_better(self.X, self.f, self._dive, X, f)
             if failed.size:              # Eq. (8): Levy dive from Y for the hawks whose Y failed
                 self._dive = failed
                 S = self.rng.random(Y.shape)
-                beta = self.settings["levy_beta"]
-                u = self.rng.standard_normal(Y.shape)
-                v = self.rng.standard_normal(Y.shape)
-                self._Z = _levy_candidates(Y, S, u, np.abs(v) ** (1 / beta), self._sigma,
-                                           float(self.settings["levy_scale"]), self.lb, self.ub)
+                LF = levy_flight(self.rng, Y.shape, self.settings["levy_beta"], self.settings["levy_scale"])
+                self._Z = clip(Y + S * LF, self.lb, self.ub)
                 self._stage = "dive_z"
             else:
                 self._stage = "move"

@@ -40,19 +40,6 @@ __all__ = ["WOA"]
 
 
 @njit(cache=True)
-def _argmin(f):
-    """``np.argmin(f)``: the first minimum, or the first NaN if there is one."""
-    best = 0
-    for j in range(f.size):
-        v = f[j]
-        if v != v:
-            return j
-        if v < f[best]:
-            best = j
-    return best
-
-
-@njit(cache=True)
 def _spiral_args(U, b, two_pi):
     """The spiral's exponents b l and angles 2 pi l, l = 2 U[3] - 1 (Eq. 2.5)."""
     n = U.shape[1]
@@ -124,7 +111,7 @@ class WOA(AskTellPlanner):
         return self.X
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
-        i = _argmin(f)
+        i = int(np.argmin(f))
         if f[i] < self.leader_f:
             self.leader_f, self.leader = float(f[i]), X[i].copy()
         p, s, rng = self.problem, self.settings, self.rng
