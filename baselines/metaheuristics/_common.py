@@ -33,7 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["uniform_population", "clip", "clip_value", "random_indices", "roulette", "linear_schedule"]
+__all__ = ["uniform_population", "clip", "clip_value", "stacked_rows", "random_indices", "roulette",
+           "linear_schedule"]
 
 
 def uniform_population(rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
@@ -59,6 +60,22 @@ def clip_value(y, lo, hi):
     if y > hi:
         y = hi
     return y
+
+
+@njit(cache=True)
+def stacked_rows(A, B, f, order, k):
+    """The rows ``order[:k]`` of the stacked array [A; B] and their costs ``f[order[:k]]``
+    (``f`` over the stacked rows), without building the stack: survivor and leader
+    selection of compiled kernels after an argsort of ``f``."""
+    m, D = A.shape
+    Z = np.empty((k, D))
+    fz = np.empty(k)
+    for i in range(k):
+        j = order[i]
+        fz[i] = f[j]
+        for d in range(D):
+            Z[i, d] = A[j, d] if j < m else B[j - m, d]
+    return Z, fz
 
 
 @njit(cache=True)

@@ -37,7 +37,7 @@ from numba import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import _distinct, clip_value, uniform_population
+from ._common import _distinct, clip_value, stacked_rows, uniform_population
 
 
 @njit(cache=True)
@@ -87,20 +87,6 @@ def _offspring(X, f, Ut, a, um, Uc, z, half, nm, n_coords, sigma, lb, ub):
             y = Y[i, d]
             Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
     return Y
-
-
-@njit(cache=True)
-def _survivors(X, Xn, allf, order, P):
-    """Rows and costs of the first P of ``order`` over [X; Xn] and ``allf``."""
-    m, D = X.shape
-    Z = np.empty((P, D))
-    fz = np.empty(P)
-    for i in range(P):
-        j = order[i]
-        fz[i] = allf[j]
-        for d in range(D):
-            Z[i, d] = X[j, d] if j < m else Xn[j - m, d]
-    return Z, fz
 
 
 @register
@@ -162,4 +148,4 @@ class GA(AskTellPlanner):
             return
         allf = np.concatenate([self.f, f])
         keep = np.argsort(allf, kind="stable")
-        self.X, self.f = _survivors(self.X, X, allf, keep, self.settings["pop_size"])
+        self.X, self.f = stacked_rows(self.X, X, allf, keep, self.settings["pop_size"])

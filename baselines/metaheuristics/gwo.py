@@ -30,7 +30,7 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip_value, linear_schedule, uniform_population
+from ._common import clip_value, linear_schedule, stacked_rows, uniform_population
 
 __all__ = ["GWO"]
 
@@ -41,15 +41,8 @@ def _hunt(leaders, leader_f, X, pool_f, order, W, R, a, lb, ub):
     of ``pool_f`` = old leaders' then the wolves' X costs) and the wolves W moved
     by Eqs. (3.3)-(3.7) with r1 = R[0:3], r2 = R[3:6], clipped to the box like
     ``_common.clip`` (NaN goes to the lower bound)."""
-    m = leaders.shape[0]
     P, D = W.shape
-    L = np.empty((3, D))
-    Lf = np.empty(3)
-    for k in range(3):
-        j = order[k]
-        Lf[k] = pool_f[j]
-        for d in range(D):
-            L[k, d] = leaders[j, d] if j < m else X[j - m, d]
+    L, Lf = stacked_rows(leaders, X, pool_f, order, 3)
     ls = np.empty(D)
     for d in range(D):
         acc = 0.0

@@ -34,7 +34,7 @@ from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._common import clip_value, linear_schedule, uniform_population
+from ._common import clip_value, linear_schedule, stacked_rows, uniform_population
 
 __all__ = ["MFO"]
 
@@ -43,20 +43,8 @@ __all__ = ["MFO"]
 def _flames_and_exponents(flames, flame_f, X, pool_f, order, n, r, a, b, two_pi):
     """The n best of flames + moths (``order`` = stable argsort of ``pool_f``),
     and the spiral's exponents b t and angles 2 pi t, t = (a - 1) r + 1."""
-    m = flames.shape[0]
     D = X.shape[1]
-    k = min(n, order.size)
-    F = np.empty((k, D))
-    Ff = np.empty(k)
-    for i in range(k):
-        j = order[i]
-        Ff[i] = pool_f[j]
-        if j < m:
-            for d in range(D):
-                F[i, d] = flames[j, d]
-        else:
-            for d in range(D):
-                F[i, d] = X[j - m, d]
+    F, Ff = stacked_rows(flames, X, pool_f, order, min(n, order.size))
     P = r.shape[0]
     bt = np.empty((P, D))
     ct = np.empty((P, D))
