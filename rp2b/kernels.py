@@ -591,6 +591,26 @@ def _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, 
 
 
 @njit(cache=True)
+def _short_path_scratch(k, start, goal):
+    """Point array (k, 2) with the start and goal in place, and the work arrays of
+    :func:`spline_samples`, for paths of k < 4 points (scored one by one)."""
+    Pf = np.empty((k, 2))
+    Pf[0, 0] = start[0]
+    Pf[0, 1] = start[1]
+    Pf[k - 1, 0] = goal[0]
+    Pf[k - 1, 1] = goal[1]
+    return Pf, np.empty((k - 1, 4)), np.empty((6, k))
+
+
+@njit(cache=True)
+def _load_waypoints(Pf, X, p):
+    """Path p's waypoints X[p] (nd, 2) into the interior rows of Pf."""
+    for i in range(X.shape[1]):
+        Pf[i + 1, 0] = X[p, i, 0]
+        Pf[i + 1, 1] = X[p, i, 1]
+
+
+@njit(cache=True)
 def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, boxes, rx, ry,
                          beta, inv_nobst, cost, length, violation):
     """:func:`batch_spline_eval` with the map's :func:`broad_phase` tables given."""
@@ -603,20 +623,12 @@ def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, b
     pair_j, pair_b = _pair_scratch(ns, boxes.shape[0])
     acc = np.empty(boxes.shape[0])
     if k < 4:
-        Pf = np.empty((k, 2))
+        Pf, coef, work = _short_path_scratch(k, start, goal)
         Q = np.empty((ns, 2))
-        coef = np.empty((k - 1, 4))
-        work = np.empty((6, k))
         qx = np.empty(ns)
         qy = np.empty(ns)
-        Pf[0, 0] = start[0]
-        Pf[0, 1] = start[1]
-        Pf[k - 1, 0] = goal[0]
-        Pf[k - 1, 1] = goal[1]
         for p in range(P):
-            for i in range(nd):
-                Pf[i + 1, 0] = X[p, i, 0]
-                Pf[i + 1, 1] = X[p, i, 1]
+            _load_waypoints(Pf, X, p)
             spline_samples(Pf, t, s, seg, loc, Q, coef, work)
             for j in range(ns):
                 qx[j] = Q[j, 0]
@@ -700,17 +712,9 @@ def batch_spline_samples(X, start, goal, t, s, seg, loc, out):
     k = nd + 2
     ns = s.shape[0]
     if k < 4:
-        Pf = np.empty((k, 2))
-        coef = np.empty((k - 1, 4))
-        work = np.empty((6, k))
-        Pf[0, 0] = start[0]
-        Pf[0, 1] = start[1]
-        Pf[k - 1, 0] = goal[0]
-        Pf[k - 1, 1] = goal[1]
+        Pf, coef, work = _short_path_scratch(k, start, goal)
         for p in range(P):
-            for i in range(nd):
-                Pf[i + 1, 0] = X[p, i, 0]
-                Pf[i + 1, 1] = X[p, i, 1]
+            _load_waypoints(Pf, X, p)
             spline_samples(Pf, t, s, seg, loc, out[p], coef, work)
         return
     dx, w, dia, sup, r0, rn = spline_factors(t)
