@@ -9,8 +9,10 @@ The API is deliberately small and stable:
 
 - :func:`uniform_population` -- P points drawn uniformly in the box;
 - :func:`clip` -- project rows onto the box (the bound handling of every
-  baseline unless its module says otherwise); :func:`clip_value` is the same
-  for one coordinate inside compiled kernels;
+  baseline unless its module says otherwise); :func:`clip_value` and
+  :func:`clip_rows_inplace` are the same for one coordinate and, in place,
+  for whole rows inside compiled kernels; :func:`stacked_rows` gathers the
+  best rows of two stacked sets there;
 - :func:`random_indices` -- for each row, k distinct random indices of a
   pool, optionally excluding the row's own index (DE's r1, r2, r3);
 - :func:`roulette` -- fitness-proportional picks;
@@ -33,8 +35,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["uniform_population", "clip", "clip_value", "stacked_rows", "random_indices", "roulette",
-           "linear_schedule"]
+__all__ = ["uniform_population", "clip", "clip_value", "clip_rows_inplace", "stacked_rows",
+           "random_indices", "roulette", "linear_schedule"]
 
 
 def uniform_population(rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
@@ -60,6 +62,14 @@ def clip_value(y, lo, hi):
     if y > hi:
         y = hi
     return y
+
+
+@njit(cache=True)
+def clip_rows_inplace(Y, lb, ub):
+    """:func:`clip` of every row of Y, in place, for compiled kernels."""
+    for i in range(Y.shape[0]):
+        for d in range(Y.shape[1]):
+            Y[i, d] = clip_value(Y[i, d], lb[d], ub[d])
 
 
 @njit(cache=True)

@@ -32,7 +32,7 @@ from numba import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import clip_value, uniform_population
+from ._common import clip_rows_inplace, uniform_population
 
 _EPS = np.finfo(float).tiny
 _EXP_MAX = 500.0  # keeps exp() and the moves finite; any such factor already throws the move onto the bounds
@@ -93,10 +93,7 @@ def _moves(X, f, R, H, C, mate, mother, k, r2, eR, e1, e2, u, Z, fl_min, fl_max,
         FL = fl_min + (fl_max - fl_min) * u[rn + 2 * hn + i]
         for d in range(D):
             Y[c, d] = X[c, d] + FL * (X[m, d] - X[c, d])
-    for i in range(Y.shape[0]):
-        for d in range(D):
-            y = Y[i, d]
-            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
+    clip_rows_inplace(Y, lb, ub)
     return Y
 
 

@@ -37,7 +37,7 @@ from numba import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
-from ._common import _distinct, clip_value, stacked_rows, uniform_population
+from ._common import _distinct, clip_rows_inplace, stacked_rows, uniform_population
 
 
 @njit(cache=True)
@@ -82,10 +82,7 @@ def _offspring(X, f, Ut, a, um, Uc, z, half, nm, n_coords, sigma, lb, ub):
             for m in range(n_coords):
                 c = cols[i, m]
                 Y[r, c] = Y[r, c] + sigma[c] * z[i * n_coords + m]
-    for i in range(Y.shape[0]):
-        for d in range(D):
-            y = Y[i, d]
-            Y[i, d] = clip_value(y, lb[d], ub[d])   # as _common.clip
+    clip_rows_inplace(Y, lb, ub)
     return Y
 
 
