@@ -5,6 +5,8 @@
 experiment: paper
 description: all 50 maps, every planner, 30 runs, full MaxFEs, sensitivity, Page test, warm start
 planners: all
+# the paper-literal RL variants run in the rl study only
+exclude_planners: [QSMODE-literal, DQSMODE-literal]
 maps: all
 runs: 30
 base_seed: 2025
@@ -28,6 +30,33 @@ studies:
     maps: all
     runs: 5
     maps_per_job: 1
+  rl:
+    enabled: true
+    maps: all
+    runs: 5
+    maps_per_job: 1
+    reference: MODE
+    figure_maps: [M3, M8, M16, M22, M30, M37, M40, M49]
+    # every configuration runs on the same seeds (common random numbers); names are labels
+    configurations:
+      - {name: MODE, planner: MODE}
+      - {name: QSMODE-literal, planner: QSMODE-literal}
+      - {name: QSMODE, planner: QSMODE}
+      - {name: DQSMODE-literal, planner: DQSMODE-literal}
+      - {name: DQSMODE, planner: DQSMODE}
+      # one learning setting switched on in the literal QSMODE
+      - {name: literal+cells, planner: QSMODE-literal, settings: {mode2_transitions: cells}}
+      - {name: literal+pessimistic, planner: QSMODE-literal, settings: {q_init: pessimistic}}
+      - {name: literal+backward, planner: QSMODE-literal, settings: {update_order: backward}}
+      - {name: literal+no_revisit, planner: QSMODE-literal, settings: {rollout_rule: no_revisit}}
+      - {name: literal+reward_table, planner: QSMODE-literal, settings: {reward_table: true}}
+      # one learning setting switched off in the learning QSMODE
+      - {name: QSMODE-cells, planner: QSMODE, settings: {mode2_transitions: waypoints}}
+      - {name: QSMODE-pessimistic, planner: QSMODE, settings: {q_init: zero}}
+      - {name: QSMODE-backward, planner: QSMODE, settings: {update_order: forward}}
+      - {name: QSMODE-no_revisit, planner: QSMODE, settings: {rollout_rule: stay}}
+      - {name: QSMODE-reward_table, planner: QSMODE, settings: {reward_table: false}}
+      - {name: QSMODE+prefix_chains, planner: QSMODE, settings: {chain_paths: all}}
 suites:
   metaheuristics:
     algorithms: [GA, DE, SA, PSO, ABC, CSO, CSOA, FA, BAS, TLBO, GWO, MFO, WOA, HHO, CMAES, IMODEII, QSMODE, DQSMODE]

@@ -4,6 +4,8 @@
 experiment: smoke
 description: one map per category, every planner, 2 runs, 2 % of MaxFEs
 planners: all
+# the paper-literal RL variants run in the rl study only
+exclude_planners: [QSMODE-literal, DQSMODE-literal]
 maps: [M1, M3, M14, M22, M45]
 runs: 2
 base_seed: 2025
@@ -25,6 +27,20 @@ studies:
     maps: [M14, M22]
     runs: 1
     maps_per_job: 2
+  rl:
+    enabled: true
+    maps: [M14, M22]
+    runs: 1
+    maps_per_job: 2
+    reference: MODE
+    figure_maps: [M14, M22]
+    configurations:
+      - {name: MODE, planner: MODE}
+      - {name: QSMODE-literal, planner: QSMODE-literal}
+      - {name: QSMODE, planner: QSMODE}
+      - {name: DQSMODE-literal, planner: DQSMODE-literal}
+      - {name: DQSMODE, planner: DQSMODE}
+      - {name: literal+cells, planner: QSMODE-literal, settings: {mode2_transitions: cells}}
 suites:
   metaheuristics:
     algorithms: [GA, DE, SA, PSO, ABC, CSO, CSOA, FA, BAS, TLBO, GWO, MFO, WOA, HHO, CMAES, IMODEII, QSMODE, DQSMODE]

@@ -34,9 +34,9 @@ def hidden_sizes(n_actions: int, n_inputs: int = 2) -> tuple[int, int]:
 
 
 class QNetwork(nn.Module):
-    def __init__(self, n_actions: int, nh1: int, nh2: int):
+    def __init__(self, n_actions: int, nh1: int, nh2: int, n_inputs: int = 2):
         super().__init__()
-        self.net = nn.Sequential(nn.Linear(2, nh1), nn.ReLU(), nn.Linear(nh1, nh2), nn.ReLU(),
+        self.net = nn.Sequential(nn.Linear(n_inputs, nh1), nn.ReLU(), nn.Linear(nh1, nh2), nn.ReLU(),
                                  nn.Linear(nh2, n_actions))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -46,6 +46,37 @@ class QNetwork(nn.Module):
         h = torch.relu(F.linear(x, l1.weight, l1.bias))
         h = torch.relu(F.linear(h, l2.weight, l2.bias))
         return F.linear(h, l3.weight, l3.bias)
+
+
+class CellQNetwork(nn.Module):
+    """Q-network on the cell itself (one-hot input): the first layer is a per-cell table of
+    NH1 pre-activations (an embedding, trained sparsely), then the paper's two ReLU layers' shape:
+    ReLU, NH1 -> NH2, ReLU, NH2 -> n_a."""
+
+    def __init__(self, n_cells: int, n_actions: int, nh1: int, nh2: int):
+        super().__init__()
+        self.emb = nn.Embedding(n_cells, nh1, sparse=True)
+        self.b1 = nn.Parameter(torch.zeros(nh1))
+        self.l2 = nn.Linear(nh1, nh2)
+        self.l3 = nn.Linear(nh2, n_actions)
+
+    @property
+    def out(self) -> nn.Linear:
+        return self.l3
+
+    def forward(self, idx: torch.Tensor) -> torch.Tensor:
+        h = torch.relu(self.emb(idx) + self.b1)
+        h = torch.relu(F.linear(h, self.l2.weight, self.l2.bias))
+        return F.linear(h, self.l3.weight, self.l3.bias)
+
+    def weights(self) -> list[np.ndarray]:
+        """(W1, b1, W2, b2, W3, b3) as float32 views, W1 the (n_cells, NH1) table."""
+        return [t.detach().numpy() for t in (self.emb.weight, self.b1, self.l2.weight, self.l2.bias,
+                                             self.l3.weight, self.l3.bias)]
+
+
+#: Inputs of the Q-network: the paper's scaled (x, y), with Fourier features, or the cell itself.
+ENCODINGS = ("xy", "fourier", "cell")
 
 
 @numba.njit(cache=True)
@@ -119,32 +150,81 @@ class DQNAgent:
     """Main and target Q-networks, replay memory and the training step of Algorithm 1."""
 
     def __init__(self, world: GridWorld, rng: np.random.Generator, gamma: float, memory: int,
-                 batch: int, n_freq: int, lr: float):
+                 batch: int, n_freq: int, lr: float, hidden: tuple[int, int] | None = None,
+                 encoding: str = "xy", fourier: int = 0, value_scale: float = 1.0, q0: float = 0.0,
+                 untried_target: bool = False):
+        """``hidden`` (NH1, NH2) (None: the paper's :func:`hidden_sizes`); ``encoding`` the input
+        (:data:`ENCODINGS`): ``xy`` the scaled cell centre (the paper), ``fourier`` with the sines
+        and cosines of pi k x, k = 1..``fourier``, ``cell`` the cell itself (:class:`CellQNetwork`,
+        trained with SparseAdam on its table and Adam on the rest); the network predicts
+        Q / ``value_scale``; ``q0`` != 0 starts the output layer's biases at q0 / value_scale
+        (the pessimistic start). ``untried_target``: every training step also pulls the outputs of the
+        actions never taken from a batch state towards q0 / value_scale (the network form of a
+        pessimistic table start, which a network would otherwise forget as soon as it generalises)."""
         torch.set_num_threads(1)
         self.world = world
         self.gamma = float(gamma)
         self.batch = int(batch)
         self.n_freq = int(n_freq)
+        if encoding not in ENCODINGS:
+            raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
+        self.encoding = encoding
+        self.fourier = int(fourier) if encoding == "fourier" else 0
+        self.value_scale = float(value_scale)
         b = world.map.bounds
         self._lo = np.array([b.xmin, b.ymin])
         self._span = np.array([b.width, b.height])
-        nh1, nh2 = hidden_sizes(world.n_actions)
+        nh1, nh2 = hidden_sizes(world.n_actions) if not hidden else (int(hidden[0]), int(hidden[1]))
         self.hidden = (nh1, nh2)
+        n_in = 2 + 4 * self.fourier
         seed = int(rng.integers(0, 2 ** 62))
         gen_state = torch.random.get_rng_state()
         torch.manual_seed(seed)
-        self.main = QNetwork(world.n_actions, nh1, nh2)
-        self.target = QNetwork(world.n_actions, nh1, nh2)
+        if encoding == "cell":
+            self.main = CellQNetwork(world.ny * world.nx, world.n_actions, nh1, nh2)
+            self.target = CellQNetwork(world.ny * world.nx, world.n_actions, nh1, nh2)
+        else:
+            self.main = QNetwork(world.n_actions, nh1, nh2, n_in)
+            self.target = QNetwork(world.n_actions, nh1, nh2, n_in)
         torch.random.set_rng_state(gen_state)
+        if q0 != 0.0:
+            with torch.no_grad():
+                out = self.main.out if encoding == "cell" else self.main.net[4]
+                out.bias.fill_(q0 / self.value_scale)
         self.sync_target()
-        self.opt = torch.optim.Adam(self.main.parameters(), lr=float(lr), fused=True)
+        self.untried_target = bool(untried_target)
+        self._q0s = float(q0) / self.value_scale
+        if self.untried_target:
+            self.experienced = np.zeros((world.ny, world.nx, world.n_actions), bool)
+        if self.untried_target or encoding == "cell":
+            self._cells = np.zeros((int(memory), 2), np.int64)
+            self._cells2 = np.zeros((int(memory), 2), np.int64)
+        if encoding == "cell":
+            self.opt_sparse = torch.optim.SparseAdam([self.main.emb.weight], lr=float(lr))
+            self.opt = torch.optim.Adam([p for n_, p in self.main.named_parameters() if n_ != "emb.weight"],
+                                        lr=float(lr), fused=True)
+        else:
+            self.opt_sparse = None
+            self.opt = torch.optim.Adam(self.main.parameters(), lr=float(lr), fused=True)
         self.memory = ReplayMemory(memory)
         self.train_steps = 0
         self.syncs = 0
         self.last_loss = float("nan")
-        centers = world.centers(np.stack(np.meshgrid(np.arange(world.nx), np.arange(world.ny)),
-                                         axis=-1).reshape(-1, 2))
-        self._grid_in = torch.from_numpy(self.scale(centers))
+        if encoding == "cell":
+            self._grid_in = torch.arange(world.ny * world.nx)
+        else:
+            centers = world.centers(np.stack(np.meshgrid(np.arange(world.nx), np.arange(world.ny)),
+                                             axis=-1).reshape(-1, 2))
+            self._grid_in = self.encode(torch.from_numpy(self.scale(centers)))
+
+    def encode(self, x: torch.Tensor) -> torch.Tensor:
+        """Network input of scaled points (n, 2): themselves, or with their Fourier features."""
+        if not self.fourier:
+            return x
+        k = torch.arange(1, self.fourier + 1, dtype=x.dtype) * math.pi
+        a0, a1 = x[:, :1] * k, x[:, 1:2] * k
+        f = torch.stack([torch.sin(a0), torch.cos(a0), torch.sin(a1), torch.cos(a1)], dim=2)
+        return torch.cat([x, f.reshape(len(x), -1)], dim=1)
 
     def scale(self, points: np.ndarray) -> np.ndarray:
         return (2.0 * (np.asarray(points, float) - self._lo) / self._span - 1.0).astype(np.float32)
@@ -154,28 +234,69 @@ class DQNAgent:
             for pt, pm in zip(self.target.parameters(), self.main.parameters()):
                 pt.copy_(pm)
 
-    def remember(self, s, a, r, s2, done) -> None:
+    def remember(self, s, a, r, s2, done, returns=None) -> None:
+        """Store transitions; ``returns`` (n,) the discounted return to the goal of each one (NaN
+        where unknown): when given, training regresses on it instead of the TD target."""
         w = self.world
+        if returns is not None or hasattr(self, "_G"):
+            if not hasattr(self, "_G"):
+                self._G = np.full(self.memory.capacity, np.nan)
+            k = min(len(a), self.memory.capacity)
+            if k:
+                pos = (self.memory.pos + np.arange(k)) % self.memory.capacity
+                self._G[pos] = np.nan if returns is None else np.asarray(returns, float)[-k:]
+        if (self.untried_target or self.encoding == "cell") and len(a):
+            s_i = np.asarray(s, np.int64)
+            if self.untried_target:
+                self.experienced[s_i[:, 1], s_i[:, 0], np.asarray(a, np.int64)] = True
+            k = min(len(a), self.memory.capacity)
+            pos = (self.memory.pos + np.arange(k)) % self.memory.capacity
+            self._cells[pos] = s_i[-k:]
+            self._cells2[pos] = np.asarray(s2, np.int64)[-k:]
         self.memory.push(s, a, r, s2, done, w.origin, w.res, self._lo, self._span)
 
     def loss_on(self, idx: np.ndarray) -> torch.Tensor:
         m = self.memory
-        s = torch.from_numpy(m.S[idx])
+        if self.encoding == "cell":
+            nx = self.world.nx
+            c, c2 = self._cells[idx], self._cells2[idx]
+            s = torch.from_numpy(c[:, 1] * nx + c[:, 0])
+            s2 = torch.from_numpy(c2[:, 1] * nx + c2[:, 0])
+        else:
+            s = self.encode(torch.from_numpy(m.S[idx]))
+            s2 = self.encode(torch.from_numpy(m.S2[idx]))
         a = torch.from_numpy(m.A[idx])
         r = torch.from_numpy(m.R[idx])
-        s2 = torch.from_numpy(m.S2[idx])
+        if self.value_scale != 1.0:
+            r = r / self.value_scale
         d = torch.from_numpy(m.D[idx])
         with torch.no_grad():
             y = r + self.gamma * (1.0 - d) * self.target(s2).max(dim=1).values
-        q = self.main(s).gather(1, a[:, None]).squeeze(1)
-        return torch.mean((q - y) ** 2)
+            if hasattr(self, "_G"):
+                g = self._G[idx]
+                known = np.isfinite(g)
+                if known.any():
+                    y = torch.where(torch.from_numpy(known),
+                                    torch.from_numpy(np.where(known, g, 0.0) / self.value_scale).to(y.dtype), y)
+        out = self.main(s)
+        q = out.gather(1, a[:, None]).squeeze(1)
+        if not self.untried_target:
+            return torch.mean((q - y) ** 2)
+        c = self._cells[idx]
+        untried = torch.from_numpy(~self.experienced[c[:, 1], c[:, 0]])
+        pull = torch.where(untried, (out - self._q0s) ** 2, torch.zeros_like(out))
+        return (torch.sum((q - y) ** 2) + torch.sum(pull)) / len(idx)
 
     def train_step(self, idx: np.ndarray) -> float:
         """One Adam step on the transitions ``idx`` of the memory (Eq. 20-21)."""
         loss = self.loss_on(idx)
         self.opt.zero_grad(set_to_none=True)
+        if self.opt_sparse is not None:
+            self.opt_sparse.zero_grad(set_to_none=True)
         loss.backward()
         self.opt.step()
+        if self.opt_sparse is not None:
+            self.opt_sparse.step()
         self.train_steps += 1
         if self.train_steps % self.n_freq == 0:
             self.sync_target()
@@ -189,27 +310,47 @@ class DQNAgent:
         for _ in range(int(n_steps)):
             self.train_step(self.memory.sample(rng, self.batch))
 
-    def rollout_waypoints(self, nd: int, c2_max: int):
+    def rollout_waypoints(self, nd: int, c2_max: int, blocked: np.ndarray | None = None, fresh: bool = False):
         """Algorithm 3 with the main network (compiled; the network is evaluated at the
-        visited cells only, which gives the same moves as a rollout on :meth:`table`)."""
-        from .qlearning import greedy_rollout_mlp
+        visited cells only, which gives the same moves as a rollout on :meth:`table`).
+
+        ``blocked`` replaces the occupancy grid as the cells a move may not enter; ``fresh``
+        never re-enters a visited cell (see :meth:`GridWorld.rollout_waypoints`)."""
+        from .qlearning import greedy_rollout_mlp, greedy_rollout_net
         w = self.world
-        lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
-        P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views
-        out, n, ok = greedy_rollout_mlp(*P, self._lo, self._span,
-                                        w.origin, w.res, w.occ, w.start, w.goal, w.steps, int(c2_max))
+        if self.encoding == "cell":
+            P = self.main.weights()
+        else:
+            lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
+            P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views
+        if blocked is None and not fresh and self.encoding == "xy":
+            out, n, ok = greedy_rollout_mlp(*P, self._lo, self._span,
+                                            w.origin, w.res, w.occ, w.start, w.goal, w.steps, int(c2_max))
+        else:
+            seen, stamp = w.fresh_stamp()
+            out, n, ok = greedy_rollout_net(*P, self._lo, self._span, w.origin, w.res,
+                                            w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
+                                            int(c2_max), self.fourier, self.encoding == "cell", bool(fresh),
+                                            seen, stamp)
         return w.waypoints_of(out, n, ok, nd)
 
     def table(self) -> np.ndarray:
         """Q-values of every grid cell, shape (ny, nx, n_a), from one batched forward pass."""
         with torch.no_grad():
             q = self.main(self._grid_in).numpy().astype(np.float64)
+        if self.value_scale != 1.0:
+            q = q * self.value_scale
         return q.reshape(self.world.ny, self.world.nx, self.world.n_actions)
 
     # warm start ---------------------------------------------------------------
     def save(self, path: str) -> None:
         w = self.world
         torch.save({"kind": "qnetwork", "n_actions": w.n_actions, "hidden": list(self.hidden),
+                    "encoding": self.encoding, "fourier": self.fourier, "value_scale": self.value_scale,
+                    "untried_target": self.untried_target,
+                    **({"optimizer_sparse": self.opt_sparse.state_dict()} if self.opt_sparse is not None else {}),
+                    **({"experienced": torch.from_numpy(self.experienced), "cells": torch.from_numpy(self._cells),
+                        "cells2": torch.from_numpy(self._cells2)} if hasattr(self, "_cells") else {}),
                     "map_id": w.map.id, "bounds": [float(x) for x in (*self._lo, *self._span)],
                     "main": self.main.state_dict(), "target": self.target.state_dict(),
                     "optimizer": self.opt.state_dict(), "memory": self.memory.state(),
@@ -219,11 +360,23 @@ class DQNAgent:
         d = torch.load(path, weights_only=True)
         if d.get("kind") != "qnetwork":
             raise ValueError(f"{path}: not a DQSMODE Q-network file")
+        if str(d.get("encoding", "xy")) != self.encoding:
+            raise ValueError(f"{path}: network input {d.get('encoding', 'xy')!r}, this run {self.encoding!r}")
+        if int(d.get("fourier", 0)) != self.fourier:
+            raise ValueError(f"{path}: network input has {d.get('fourier', 0)} Fourier frequencies, this run "
+                             f"{self.fourier}")
         if int(d["n_actions"]) != self.world.n_actions or tuple(d["hidden"]) != self.hidden:
             raise ValueError(f"{path}: network ({d['n_actions']} actions, hidden {d['hidden']}) does not "
                              f"match this run ({self.world.n_actions} actions, hidden {self.hidden})")
         self.main.load_state_dict(d["main"])
         self.target.load_state_dict(d["target"])
         self.opt.load_state_dict(d["optimizer"])
+        if self.opt_sparse is not None and "optimizer_sparse" in d:
+            self.opt_sparse.load_state_dict(d["optimizer_sparse"])
         self.memory.load(d["memory"])
+        if hasattr(self, "_cells") and "cells" in d and d["cells"].shape[0] == self._cells.shape[0]:
+            self._cells[...] = d["cells"].numpy()
+            self._cells2[...] = d["cells2"].numpy()
+        if self.untried_target and "experienced" in d and tuple(d["experienced"].shape) == self.experienced.shape:
+            self.experienced[...] = d["experienced"].numpy()
         self.train_steps = int(d["train_steps"])

@@ -26,7 +26,7 @@ import numpy as np
 from rp2b.grid import _round_half_away, rasterize
 from rp2b.maps import Map
 
-__all__ = ["GridWorld", "QTable", "q_updates", "step", "greedy_rollout", "action_steps", "resample_cells",
+__all__ = ["GridWorld", "QTable", "q_updates", "step", "greedy_rollout", "greedy_rollout_fresh", "greedy_rollout_net", "encode_point", "action_steps", "resample_cells",
            "path_pairs", "fill_rewards", "gather_cached", "scatter_rows", "valid_transitions"]
 
 
@@ -152,6 +152,140 @@ def greedy_rollout_mlp(W1, b1, W2, b2, W3, b3, lo, span, origin, res, occ, start
             return out, n, True
         if outcome == REFUSED:
             continue
+        out[n, 0] = cx
+        out[n, 1] = cy
+        n += 1
+    return out, n, False
+
+
+@numba.njit(cache=True)
+def _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp):  # pragma: no cover - compiled
+    """The best-valued action from (cx, cy) whose cell is on the grid, not blocked and not seen
+    in this rollout (``seen[iy, ix] == stamp``); -1 when there is none. Ties go to the lowest index."""
+    ny, nx = blocked.shape
+    na = q.shape[0]
+    best = -1
+    bv = 0.0
+    for b in range(na):
+        jx = cx + steps[b, 0]
+        jy = cy + steps[b, 1]
+        if jx < 0 or jx >= nx or jy < 0 or jy >= ny:
+            continue
+        if not (jx == goal[0] and jy == goal[1]):
+            if blocked[jy, jx] or seen[jy, jx] == stamp:
+                continue
+        if best < 0 or q[b] > bv:
+            best = b
+            bv = q[b]
+    return best
+
+
+@numba.njit(cache=True)
+def greedy_rollout_fresh(Q, blocked, start, goal, steps, max_steps, seen, stamp):  # pragma: no cover
+    """Algorithm 3 without re-entering a visited cell: at every step the best-valued action
+    whose cell is free and new; the rollout fails when no such action is left (or after
+    ``max_steps`` steps). ``seen`` (ny, nx) int64 is scratch marked with ``stamp``, which the
+    caller makes new for every rollout. Same return contract as :func:`greedy_rollout`."""
+    out = np.empty((max_steps, 2), np.int64)
+    cx, cy = start[0], start[1]
+    seen[cy, cx] = stamp
+    n = 0
+    for _ in range(max_steps):
+        b = _fresh_action(Q[cy, cx], cx, cy, steps, goal, blocked, seen, stamp)
+        if b < 0:
+            return out, n, False
+        cx += steps[b, 0]
+        cy += steps[b, 1]
+        if cx == goal[0] and cy == goal[1]:
+            return out, n, True
+        seen[cy, cx] = stamp
+        out[n, 0] = cx
+        out[n, 1] = cy
+        n += 1
+    return out, n, False
+
+
+@numba.njit(cache=True)
+def encode_point(x0, x1, n_freq, out):  # pragma: no cover - compiled
+    """Network input of a point scaled to [-1, 1]^2: (x0, x1) followed, for k = 1..n_freq, by
+    sin(pi k x0), cos(pi k x0), sin(pi k x1), cos(pi k x1) (the ``fourier`` encoding)."""
+    out[0] = x0
+    out[1] = x1
+    for k in range(1, n_freq + 1):
+        j = 2 + 4 * (k - 1)
+        out[j] = np.sin(np.pi * k * x0)
+        out[j + 1] = np.cos(np.pi * k * x0)
+        out[j + 2] = np.sin(np.pi * k * x1)
+        out[j + 3] = np.cos(np.pi * k * x1)
+
+
+@numba.njit(cache=True)
+def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
+                       max_steps, n_freq, cell_input, fresh, seen, stamp):  # pragma: no cover - compiled
+    """Algorithm 3 on a two-hidden-layer ReLU network, evaluated at the visited cells.
+
+    Input: with ``cell_input`` the cell itself (one-hot: the first layer is the row
+    ``W1[iy * nx + ix]`` of a per-cell table of shape (ny * nx, NH1)); otherwise the
+    cell centre scaled to [-1, 1] with ``n_freq`` Fourier frequencies
+    (:func:`encode_point`; 0 = the plain (x, y) input) and W1 of shape (NH1, inputs).
+    With ``fresh`` the rollout never re-enters a cell (:func:`greedy_rollout_fresh`);
+    otherwise a refused move keeps the state (:func:`greedy_rollout`). Same return contract.
+    """
+    na = W3.shape[0]
+    nx = blocked.shape[1]
+    nh1 = b1.shape[0]
+    out = np.empty((max_steps, 2), np.int64)
+    cx, cy = start[0], start[1]
+    inp = np.empty(2 + 4 * n_freq)
+    h1 = np.empty(nh1)
+    h2 = np.empty(W2.shape[0])
+    q = np.empty(na)
+    if fresh:
+        seen[cy, cx] = stamp
+    n = 0
+    for _ in range(max_steps):
+        if cell_input:
+            row = cy * nx + cx
+            for j in range(nh1):
+                v = float(W1[row, j]) + float(b1[j])
+                h1[j] = v if v > 0.0 else 0.0
+        else:
+            encode_point(2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0,
+                         2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0, n_freq, inp)
+            for j in range(nh1):
+                v = float(b1[j])
+                for i in range(W1.shape[1]):
+                    v += inp[i] * float(W1[j, i])
+                h1[j] = v if v > 0.0 else 0.0
+        for j in range(W2.shape[0]):
+            v = float(b2[j])
+            for i in range(W2.shape[1]):
+                v += h1[i] * float(W2[j, i])
+            h2[j] = v if v > 0.0 else 0.0
+        for b in range(na):
+            v = float(b3[b])
+            for i in range(W3.shape[1]):
+                v += h2[i] * float(W3[b, i])
+            q[b] = v
+        if fresh:
+            b = _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp)
+            if b < 0:
+                return out, n, False
+            cx += steps[b, 0]
+            cy += steps[b, 1]
+            if cx == goal[0] and cy == goal[1]:
+                return out, n, True
+            seen[cy, cx] = stamp
+        else:
+            best = 0
+            for b in range(1, na):
+                if q[b] > q[best]:
+                    best = b
+            cx, cy, outcome = step(cx, cy, best, steps, goal, blocked)
+            if outcome == AT_GOAL:
+                return out, n, True
+            if outcome == REFUSED:
+                continue
         out[n, 0] = cx
         out[n, 1] = cy
         n += 1
@@ -419,12 +553,25 @@ class GridWorld:
         r[kind == 2] = self.goal_reward
         return r
 
-    def mode1(self, problem, rng: np.random.Generator, c1_max: int):
-        """Mode 1 transitions (s, a, r, s2, done): C1_max random actions from the start."""
+    def mode1(self, problem, rng: np.random.Generator, c1_max: int, blocked: np.ndarray | None = None,
+              table=None):
+        """Mode 1 transitions (s, a, r, s2, done): C1_max random actions from the start.
+
+        ``blocked`` replaces the occupancy grid as the cells a move may not
+        enter; ``table`` (a :class:`~planners._cell_chains.RewardTable`)
+        answers the rewards of the moves instead of fresh reward queries.
+        """
         acts = rng.integers(self.n_actions, size=int(c1_max))
-        s, s2, kind, n = random_walk(self.occ, self.start, self.goal, self.steps, acts)
+        s, s2, kind, n = random_walk(self.occ if blocked is None else blocked, self.start, self.goal,
+                                     self.steps, acts)
         s, s2, kind, acts = s[:n], s2[:n], kind[:n], acts[:n]
-        r = self.rewards(problem, s, s2, kind)
+        if table is None:
+            r = self.rewards(problem, s, s2, kind)
+        else:
+            r = np.empty(len(s))
+            mv = kind != 1
+            r[mv] = table.of(s[mv], acts[mv])
+            r[kind == 1] = max(self.refused_reward, self.reward_floor)
         return s, acts, r, s2, kind == 2
 
     def packed_transitions(self, X: np.ndarray) -> np.ndarray:
@@ -458,10 +605,28 @@ class GridWorld:
         return (T[..., [T_SX, T_SY]].astype(np.int64), T[..., T_A].astype(np.int64), T[..., T_R].copy(),
                 T[..., [T_S2X, T_S2Y]].astype(np.int64), T[..., T_DONE] != 0, T[..., T_VALID] != 0)
 
-    def rollout_waypoints(self, table: np.ndarray, nd: int, c2_max: int) -> tuple[np.ndarray | None, int]:
-        """Algorithm 3 on a (ny, nx, n_a) table: nd waypoints, or None if the goal was not reached."""
-        out, n, ok = greedy_rollout(table, self.occ, self.start, self.goal, self.steps, int(c2_max))
+    def rollout_waypoints(self, table: np.ndarray, nd: int, c2_max: int, blocked: np.ndarray | None = None,
+                          fresh: bool = False) -> tuple[np.ndarray | None, int]:
+        """Algorithm 3 on a (ny, nx, n_a) table: nd waypoints, or None if the goal was not reached.
+
+        ``blocked`` replaces the occupancy grid as the cells a move may not
+        enter; ``fresh`` never re-enters a visited cell (:func:`greedy_rollout_fresh`).
+        """
+        occ = self.occ if blocked is None else blocked
+        if fresh:
+            out, n, ok = greedy_rollout_fresh(table, occ, self.start, self.goal, self.steps, int(c2_max),
+                                              *self.fresh_stamp())
+        else:
+            out, n, ok = greedy_rollout(table, occ, self.start, self.goal, self.steps, int(c2_max))
         return self.waypoints_of(out, n, ok, nd)
+
+    def fresh_stamp(self) -> tuple[np.ndarray, int]:
+        """The visited-cell scratch of :func:`greedy_rollout_fresh` and a new stamp for it."""
+        if not hasattr(self, "_seen"):
+            self._seen = np.zeros((self.ny, self.nx), np.int64)
+            self._stamp = 0
+        self._stamp += 1
+        return self._seen, self._stamp
 
     def waypoints_of(self, out: np.ndarray, n: int, ok: bool, nd: int) -> tuple[np.ndarray | None, int]:
         if not ok:
@@ -471,12 +636,12 @@ class GridWorld:
 
 
 class QTable:
-    """The Q-table of QSMODE, shape (ny, nx, n_a), initialised to zero."""
+    """The Q-table of QSMODE, shape (ny, nx, n_a), every entry initialised to ``q0`` (default 0)."""
 
-    def __init__(self, world: GridWorld, alpha: float, gamma: float):
+    def __init__(self, world: GridWorld, alpha: float, gamma: float, q0: float = 0.0):
         self.world = world
         self.alpha, self.gamma = float(alpha), float(gamma)
-        self.Q = np.zeros((world.ny, world.nx, world.n_actions))
+        self.Q = np.full((world.ny, world.nx, world.n_actions), float(q0))
         self.updates = 0
 
     def update(self, s, a, r, s2, done) -> None:

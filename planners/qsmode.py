@@ -23,12 +23,36 @@ import time
 import numpy as np
 
 from rp2b.problem import Problem
-from rp2b.registry import register
+from rp2b.registry import register, register_variant
 
+from ._cell_chains import ChainCache, RewardTable, q_updates_rows
 from .mode import MODE
 from .qlearning import GridWorld, QTable, gather_cached, scatter_rows, valid_transitions
 
-__all__ = ["QSMODE", "DQSMODE"]
+__all__ = ["QSMODE", "DQSMODE", "RL_LITERAL", "RL_LEARNING", "RL_SETTINGS", "DQN_LITERAL", "DQN_LEARNING"]
+
+#: The RL part as the paper's text reads (the configuration of the first
+#: implementation, kept bit for bit): Mode-2 transitions between consecutive
+#: waypoints, a zero Q start, updates in path order, a rollout that stays put
+#: on a refused move, every reward queried anew.
+RL_LITERAL = {"mode2_transitions": "waypoints", "chain_paths": "collision_free", "q_init": "zero",
+              "update_order": "forward", "rollout_rule": "stay", "reward_table": False}
+#: The RL part that generates paths: Mode-2 transitions along the cell chain
+#: of every candidate path, a pessimistic Q start, updates backward from the
+#: goal, a rollout that never re-enters a cell, rewards tabulated per
+#: (cell, action). Each setting can be switched alone (docs/qsmode.md).
+RL_LEARNING = {"mode2_transitions": "cells", "chain_paths": "collision_free", "q_init": "pessimistic",
+               "update_order": "backward", "rollout_rule": "no_revisit", "reward_table": True}
+RL_SETTINGS = tuple(RL_LITERAL)
+#: DQSMODE's network as the paper gives it: (x, y) input, NH1 = round(2/3 * 2 + n_a), NH2 = ceil(NH1 / 2),
+#: raw Q values as outputs.
+DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value_scale": 1.0,
+               "dqn_untried_target": False, "dqn_target": "td", "replay_memory": 1000, "batch_size": 32,
+               "learning_rate": 1e-3}
+#: The network of the learning configuration (chosen from the measurement in docs/study_rl.md).
+DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 0.0,
+                "dqn_untried_target": True, "dqn_target": "chain_return", "replay_memory": 20000,
+                "batch_size": 128, "learning_rate": 3e-3}
 
 
 @register
@@ -55,11 +79,26 @@ class QSMODE(MODE):
         "reward_cache": True,       # reuse Mode-2 rewards of unchanged individuals
         "warm_start_path": "",      # load a saved model before the run ("" = cold start)
         "save_model_path": "",      # save the learned model after the run ("" = do not save)
+        **RL_LEARNING,              # the RL configuration that reaches the goal (docs/qsmode.md)
+    }
+    choices = {
+        "mode2_transitions": ("cells", "waypoints"),
+        "chain_paths": ("collision_free", "all"),
+        "q_init": ("pessimistic", "zero"),
+        "update_order": ("backward", "forward"),
+        "rollout_rule": ("no_revisit", "stay"),
     }
 
     # ------------------------------------------------------------------ RL set-up
+    def _q0(self) -> float:
+        """The Q start: 0, or the pessimistic reward_floor / (1 - gamma) (every reward is >= the floor)."""
+        s = self.settings
+        if s["q_init"] == "zero":
+            return 0.0
+        return float(s["reward_floor"]) / (1.0 - float(s["gamma"]))
+
     def _make_agent(self, rng: np.random.Generator):
-        return QTable(self.world, self.settings["alpha"], self.settings["gamma"])
+        return QTable(self.world, self.settings["alpha"], self.settings["gamma"], self._q0())
 
     def _setup(self, problem: Problem, rng: np.random.Generator) -> None:
         s = self.settings
@@ -68,6 +107,17 @@ class QSMODE(MODE):
         self.world = GridWorld(problem.map, s["grid_resolution"], s["n_actions"], s["goal_reward"],
                                s["refused_reward"], s["reward_floor"])
         self.world.bind(problem)
+        self.cells_mode = s["mode2_transitions"] == "cells"
+        # the cells a move may not enter: the occupancy grid, less (cells mode) the cells of the
+        # collision-free pieces of scored paths, which the chains witness as passable
+        self.blocked = self.world.occ.copy() if self.cells_mode else None
+        self.table = RewardTable(self.world, problem) if s["reward_table"] else None
+        chain_rewards = self.table if self.table is not None else RewardTable(self.world, problem, False)
+        # chains of the population: the Mode-2 transitions in cells mode, and in every mode the
+        # collision-free flags behind the rollout-success share
+        self.chains = ChainCache(self.world, problem.cost_model, chain_rewards, s["update_order"] == "backward",
+                                 s["chain_paths"] == "collision_free", s["gamma"]) if self.cells_mode else None
+        self._free_flags = None if self.cells_mode else _FreeFlags(self.world, problem.cost_model)
         self.agent = self._make_agent(rng)
         self.warm_started = False
         if s["warm_start_path"]:
@@ -77,6 +127,8 @@ class QSMODE(MODE):
         self.info.update({"rl_paths": 0, "rl_accepted": 0, "rl_rollout_failures": 0, "mode1": 0,
                           "mode2": 0, "rl_transitions": 0, "warm_started": self.warm_started,
                           "rl_time": 0.0})
+        self._feasible_iters = 0
+        self._goal_iters = 0
         super()._setup(problem, rng)
 
     # ------------------------------------------------------------------ one RL phase
@@ -88,8 +140,23 @@ class QSMODE(MODE):
     def _learn(self, s, a, r, s2, done) -> None:
         self.agent.update(s, a, r, s2, done)
 
+    def _learn_chains(self, ids: np.ndarray) -> int:
+        """Mode 2 in cells mode: Eq. (19) along the chains of the population (one compiled pass)."""
+        T = self.chains.gathered(ids)
+        ag = self.agent
+        q_updates_rows(ag.Q, T, ag.alpha, ag.gamma)
+        ag.updates += len(T)
+        return len(T)
+
     def _rollout(self):
-        return self.world.rollout_waypoints(self.agent.table(), self.problem.nd, self.settings["c2_max"])
+        return self.world.rollout_waypoints(self.agent.table(), self.problem.nd, self.settings["c2_max"],
+                                            self.blocked, self.settings["rollout_rule"] == "no_revisit")
+
+    def _population_has_free_path(self) -> bool:
+        st = self.state
+        if self.chains is not None:
+            return self.chains.any_free(st.X, st.ids, self.blocked)
+        return self._free_flags.any_free(st.X, st.ids)
 
     def _mode2_transitions(self):
         """Mode-2 transitions of the whole population, in population order.
@@ -100,6 +167,9 @@ class QSMODE(MODE):
         """
         st = self.state
         X, ids = st.X, st.ids
+        if self.cells_mode:
+            self.chains.update(X, ids, self.blocked)
+            return self.chains.transitions(ids)
         world = self.world
         c = self._cache
         if not self.settings["reward_cache"] or c is None:
@@ -116,8 +186,12 @@ class QSMODE(MODE):
     def _after_generation(self) -> None:
         t0 = time.perf_counter()
         problem, st, s = self.problem, self.state, self.settings
+        feasible = self._population_has_free_path()
         # Algorithm 3 + Algorithm 4 lines 5-9: a candidate path from the learned Q-values
         cand, _ = self._rollout()
+        if feasible:
+            self._feasible_iters += 1
+            self._goal_iters += cand is not None
         if cand is None:
             self.info["rl_rollout_failures"] += 1
         else:
@@ -137,12 +211,19 @@ class QSMODE(MODE):
         try:
             if self.rng.random() < self._p_rl():
                 self.info["mode1"] += 1
-                tr = self.world.mode1(problem, self.rng, s["c1_max"])
+                tr = self.world.mode1(problem, self.rng, s["c1_max"], self.blocked, self.table)
+            elif self.cells_mode:
+                self.info["mode2"] += 1
+                self.chains.update(st.X, st.ids, self.blocked)
+                n = self._learn_chains(st.ids)
+                self.info["rl_transitions"] += n
+                tr = None
             else:
                 self.info["mode2"] += 1
                 tr = self._mode2_transitions()
-            self.info["rl_transitions"] += len(tr[1])
-            self._learn(*tr)
+            if tr is not None:
+                self.info["rl_transitions"] += len(tr[1])
+                self._learn(*tr)
         finally:
             self.info["rl_time"] += time.perf_counter() - t0
 
@@ -151,6 +232,17 @@ class QSMODE(MODE):
         if agent is None:
             return
         self._record_agent_info()
+        fi = self._feasible_iters
+        self.info["rl_feasible_iterations"] = int(fi)
+        self.info["rl_goal_iterations"] = int(self._goal_iters)
+        # share of the iterations with a collision-free path in the population whose rollout
+        # reached the goal (None when no iteration had one)
+        self.info["rl_goal_share"] = float(self._goal_iters / fi) if fi else None
+        if self.chains is not None:
+            self.info["rl_chains"] = int(self.chains.chains_built)
+            self.info["rl_witnessed_cells"] = int((self.world.occ & ~self.blocked).sum())
+        if self.table is not None:
+            self.info["rl_reward_pairs"] = int(self.table.queried)
         if self.settings["save_model_path"]:
             agent.save(self.settings["save_model_path"])
 
@@ -171,13 +263,24 @@ class DQSMODE(QSMODE):
         "n_freq": 5,                # target network copied every N_freq training steps
         "learning_rate": 1e-3,      # Adam step size (not given in the paper; MATLAB's default)
         "dqn_steps": 1,             # gradient steps per RL phase (-1: one per transition, the paper)
+        **DQN_LEARNING,             # network size, input and value scale of the learning configuration
     }
+
+    choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return")}
 
     def _make_agent(self, rng: np.random.Generator):
         from ._dqn import DQNAgent
         s = self.settings
+        scale = float(s["dqn_value_scale"])
+        if scale <= 0:   # automatic: the size of the pessimistic start, so targets lie in about [-1, 0]
+            scale = abs(float(s["reward_floor"]) / (1.0 - float(s["gamma"])))
+        hidden = tuple(int(h) for h in s["dqn_hidden"]) or None
+        if hidden is not None and (len(hidden) != 2 or min(hidden) < 1):
+            raise ValueError(f"dqn_hidden must be [] (the paper's NH1, NH2) or two positive sizes, got {hidden}")
         return DQNAgent(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
-                        s["learning_rate"])
+                        s["learning_rate"], hidden=hidden, encoding=s["dqn_input"], fourier=int(s["dqn_fourier"]),
+                        value_scale=scale,
+                        q0=self._q0(), untried_target=bool(s["dqn_untried_target"]))
 
     def _learn(self, s, a, r, s2, done) -> None:
         self.agent.remember(s, a, r, s2, done)
@@ -185,9 +288,49 @@ class DQSMODE(QSMODE):
         self.agent.train(self.rng, n)
 
     def _rollout(self):
-        return self.agent.rollout_waypoints(self.problem.nd, self.settings["c2_max"])
+        return self.agent.rollout_waypoints(self.problem.nd, self.settings["c2_max"], self.blocked,
+                                            self.settings["rollout_rule"] == "no_revisit")
+
+    def _learn_chains(self, ids: np.ndarray) -> int:
+        returns = self.settings["dqn_target"] == "chain_return"
+        tr = self.chains.transitions(ids, returns=returns)
+        self.agent.remember(*tr[:5], returns=tr[5] if returns else None)
+        self._train()
+        return len(tr[1])
+
+    def _train(self) -> None:
+        n = self.settings["dqn_steps"]
+        self.agent.train(self.rng, n if n >= 0 else 1)
 
     def _record_agent_info(self) -> None:
         self.info["gradient_steps"] = int(self.agent.train_steps)
         self.info["target_syncs"] = int(self.agent.syncs)
         self.info["last_loss"] = self.agent.last_loss
+
+
+class _FreeFlags:
+    """Collision-free flags of the population's paths by individual id (waypoint-transition mode,
+    where no chains are kept; only the rollout-success share uses them)."""
+
+    def __init__(self, world, cost_model):
+        self.cost_model = cost_model
+        self.flags: dict[int, bool] = {}
+
+    def any_free(self, X: np.ndarray, ids: np.ndarray) -> bool:
+        flags = self.flags
+        new = [i for i, k in enumerate(ids.tolist()) if k not in flags]
+        if len(flags) > 2 * len(ids) + 64:
+            keep = set(ids.tolist())
+            self.flags = flags = {k: v for k, v in flags.items() if k in keep}
+        if new:
+            _, _, viol = self.cost_model.evaluate(X[new])   # the violation its evaluation computed
+            for j, i in enumerate(new):
+                flags[int(ids[i])] = bool(viol[j] == 0.0)
+        return any(flags[k] for k in ids.tolist())
+
+
+register_variant("QSMODE-literal", QSMODE,
+                 reference=QSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)", **RL_LITERAL)
+register_variant("DQSMODE-literal", DQSMODE,
+                 reference=DQSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)",
+                 **RL_LITERAL, **DQN_LITERAL)

@@ -16,6 +16,7 @@ Names (``<s>`` = suite, ``<m>`` = map id; algorithm names made file-safe,
 - ``sensitivity_heatmap.png``, ``sensitivity_bars.png``   P_rl sensitivity (Fig. 9)
 - ``warm_start.png``                    cold against warm start (final median costs)
 - ``warm_start_convergence.png``        cold against warm start (convergence per map)
+- ``rl_convergence.png``, ``rl_goal_share.png``  what the RL part adds (rl study)
 - ``figures.json``                      file -> caption (for ``snakemake --report``)
 """
 from __future__ import annotations
@@ -37,7 +38,7 @@ from stats.tidy import main_runs, map_order, trace_at  # noqa: E402
 
 __all__ = ["safe", "build_figures", "map_gallery", "violin", "convergence", "paths", "wilcoxon_bars",
            "cd_diagram", "page_figure", "sensitivity_figures", "warm_start_figure",
-           "warm_start_convergence"]
+           "warm_start_convergence", "rl_convergence", "rl_goal_share"]
 
 DPI = 110
 _CMAP = plt.get_cmap("tab20")
@@ -398,6 +399,63 @@ def warm_start_convergence(runs: pd.DataFrame, path: Path) -> Path | None:
     return _save(fig, path)
 
 
+def rl_convergence(runs: pd.DataFrame, maps, path: Path, curves=(("rl", "MODE", "MODE", "tab:gray"),
+                   ("rl", "QSMODE", "QSMODE", "tab:green"), ("rl", "DQSMODE", "DQSMODE", "tab:blue"),
+                   ("warm_start", "warm", "DQSMODE warm start", "tab:orange"))) -> Path | None:
+    """What the RL part adds: median best-so-far against FEs of MODE, the learning QSMODE/DQSMODE
+    (rl study, common seeds) and the warm-started DQSMODE (warm_start study), one panel per map.
+    ``curves``: (study, variant, label, colour)."""
+    d = runs[runs["trace_fes"].map(_has_trace)] if "trace_fes" in runs else runs.iloc[:0]
+    maps = [m for m in maps if ((d["study"] == "rl") & (d["map"] == m)).any()]
+    if not maps:
+        return None
+    ncols = min(len(maps), 4)
+    nrows = int(np.ceil(len(maps) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.0 * nrows), squeeze=False)
+    for ax, m in zip(axes.flat, maps):
+        g = d[d["map"] == m]
+        budget = int(max(max(t) for t in g["trace_fes"]))
+        grid = np.unique(np.round(np.logspace(0, np.log10(max(budget, 1)), 60)))
+        for study, variant, label, color in curves:
+            gv = g[(g["study"] == study) & (g["variant"] == variant)]
+            if len(gv):
+                y = _median_curve(gv, grid)
+                ok = np.isfinite(y) & (y > 0)
+                ax.plot(grid[ok], y[ok], color=color, label=f"{label} ({len(gv)})", linewidth=1.5)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(f"{m} ({g['category'].iloc[0]})", fontsize=9)
+        ax.set_xlabel("function evaluations", fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6)
+    for ax in list(axes.flat)[len(maps):]:
+        ax.axis("off")
+    axes[0, 0].set_ylabel("median best-so-far cost")
+    fig.suptitle("what the RL part adds: convergence (runs in brackets)", fontsize=10, y=1.0)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    return _save(fig, path)
+
+
+def rl_goal_share(table: pd.DataFrame, path: Path) -> Path | None:
+    """Bar chart: share of iterations whose rollout reached the goal, per configuration."""
+    t = table[np.isfinite(pd.to_numeric(table.get("goal_share"), errors="coerce"))]
+    if not len(t):
+        return None
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.45 * len(t) + 2), 3.6))
+    x = np.arange(len(t))
+    ax.bar(x, 100 * t["goal_share"].astype(float), color="tab:blue")
+    ax.axhline(80, color="tab:red", linestyle="--", linewidth=1, label="80 %")
+    ax.set_xticks(x)
+    ax.set_xticklabels(t["configuration"], rotation=60, ha="right", fontsize=7)
+    ax.set_ylabel("rollouts that reached the goal (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title("iterations with a collision-free path in the population", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def _top(stats_dir: Path, suite: str, algs, k: int, with_traces: set) -> list:
     p = stats_dir / f"{suite}_friedman.csv"
     cand = [a for a in algs if a in with_traces]
@@ -492,6 +550,17 @@ def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cf
             done(p, "Cold against warm start: median best-so-far cost against evaluations, per map "
                     "(the warm runs start from the Q-table / Q-network a cold run saved).")
             log("figures: warm start convergence")
+    rl = manifest.get("studies", {}).get("rl")
+    if rl and "study" in runs.columns:
+        fm = rl.get("figure_maps") or map_order(runs.loc[runs["study"] == "rl", "map"])[:8]
+        done(rl_convergence(runs, fm, od / "rl_convergence.png"),
+             "What the RL part adds: median best-so-far cost against evaluations of MODE, the learning "
+             "QSMODE and DQSMODE (rl study, the same seeds) and the warm-started DQSMODE (warm_start study).")
+        if (sd / "rl_study.csv").exists():
+            done(rl_goal_share(pd.read_csv(sd / "rl_study.csv"), od / "rl_goal_share.png"),
+                 "Share of the iterations (with a collision-free path in the population) whose greedy rollout "
+                 "reached the goal, per configuration of the rl study.")
+        log("figures: rl study")
     (od / "figures.json").write_text(json.dumps(captions, indent=2) + "\n")
     log(f"figures: {len(captions)} files in {od}")
     return captions

@@ -66,6 +66,54 @@ def _tau_text(ag: dict, col: str) -> str:
     return f"{col}: Kendall's tau = {r['tau']:.3f} (p = {r['pvalue']:.3g}, {r['n']} algorithms)"
 
 
+def _rl_configuration_note(runs: pd.DataFrame) -> str:
+    """Which RL configuration produced the QSMODE/DQSMODE rows of the tables (from the records' settings)."""
+    from planners.qsmode import RL_LEARNING, RL_LITERAL
+    main = main_runs(runs)
+    out = []
+    for p in ("QSMODE", "DQSMODE"):
+        g = main[main["planner"] == p]
+        if not len(g) or "settings" not in g.columns:
+            continue
+        try:
+            s = json.loads(g["settings"].iloc[0])
+        except (TypeError, ValueError):
+            continue
+        rl = {k: s.get(k) for k in RL_LITERAL}
+        name = ("the learning configuration" if rl == RL_LEARNING else
+                "the paper-literal configuration" if rl == RL_LITERAL else "a custom configuration")
+        out.append(f"{p}: {name} ({', '.join(f'{k} = {v}' for k, v in rl.items())})")
+    return "; ".join(out)
+
+
+def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
+    body = []
+    if (sd / "rl_study.csv").exists():
+        t = pd.read_csv(sd / "rl_study.csv")
+        ref = manifest.get("studies", {}).get("rl", {}).get("reference", "MODE")
+        body.append(f"<p>Every configuration ran on the same maps and seeds (common random numbers). "
+                    f"<b>goal_share</b>: of the iterations in which the population held a collision-free path, the "
+                    f"share whose greedy rollout reached the goal (pooled over maps and runs); <b>maps_at_80</b>: maps "
+                    f"where that share is at least 80 %; <b>rl_accepted_per_run</b>: RL paths that replaced the worst "
+                    f"individual; <b>better/equal/worse</b>: maps where the configuration's median final cost is "
+                    f"below / within 1e-4 of / above {_esc(ref)}'s, Wilcoxon p Holm-corrected over the "
+                    f"configurations; <b>page</b>: Page's test of configuration - {_esc(ref)} on the median "
+                    f"best-so-far at 10 cut points (docs/study_rl.md).</p>")
+        body.append(_table(t))
+        body.append(img("rl_goal_share.png", "70%"))
+        pm = sd / "rl_study_per_map.csv"
+        if pm.exists():
+            body.append("<details><summary>Per map</summary>" + _table(pd.read_csv(pm)) + "</details>")
+    body.append(img("rl_convergence.png"))
+    if (sd / "rl_warm_cold.csv").exists():
+        wc = pd.read_csv(sd / "rl_warm_cold.csv")
+        if len(wc):
+            body.append("<h3>Warm against cold start</h3><p>Median best-so-far at 1 %, 5 % and 10 % of the budget, "
+                        "and the evaluations needed to come within 1 % of the cold runs' median final cost "
+                        "(logged resolution: 1 % of the budget).</p>" + _table(wc))
+    return "".join(body) if len(body) > 1 or (sd / "rl_study.csv").exists() else ""
+
+
 def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link: bool = False, log=print) -> Path:
     sd, td, fd, out = Path(stats_dir), Path(tables_dir), Path(fig_dir), Path(out)
     manifest = json.loads((sd / "manifest.json").read_text())
@@ -94,6 +142,9 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
     if manifest.get("notes"):
         ov.append("<ul class='notes'>" + "".join(f"<li>{_esc(n)}</li>" for n in manifest["notes"]) + "</ul>")
     ov.append(f"<p class='note'>Published values: {_esc(CITATION)}.</p>")
+    rl_note = _rl_configuration_note(runs)
+    if rl_note:
+        ov.append(f"<p>RL part of the tables' QSMODE and DQSMODE: {_esc(rl_note)}.</p>")
     ov.append(img("map_gallery.png"))
     section("overview", "Overview", "".join(ov))
 
@@ -197,6 +248,11 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
         ws = pd.read_csv(sd / "warm_start_tests.csv")
         st.append("<h3>Cold against warm start</h3>" + (_table(ws) if len(ws) else "") + img("warm_start.png"))
     section("studies", "Convergence, sensitivity and warm start", "".join(st) or "<p>No study in the table.</p>")
+
+    # what the RL part adds
+    rl_body = _rl_section(sd, td, img, manifest)
+    if rl_body:
+        section("rl", "What the RL part adds", rl_body)
 
     nav = "<nav><ul>" + "".join(f"<li><a href='#{a}'>{_esc(t)}</a></li>" for a, t in toc) + "</ul></nav>"
     tpl = Template(resources.files("report").joinpath("templates", "report.html").read_text())

@@ -8,7 +8,9 @@ raises yields a failed record (status "failed" and the error) and the job
 goes on. Seeds come from :func:`rp2b.runner.derive_seed` of (base seed,
 planner, map, run index), so any single run can be redone alone; variants of
 one planner (the P_rl sensitivity study, cold/warm start) share the seeds of
-the default (common random numbers).
+the default (common random numbers); ``--seed-key NAME`` derives them from
+NAME instead of the planner, so that different planners share seeds (the
+``rl`` study).
 
 Warm start (``--warm-start``): for each run index, a cold run saves its
 learned model to ``RUN_DIR/<map>/model_run<i>`` (``save_model_path``), then a warm
@@ -63,6 +65,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--run-dir", required=True, help="folder for the per-run records")
     p.add_argument("--out", required=True, help="the job's output: JSON list of records")
     p.add_argument("--maps", help="user maps file")
+    p.add_argument("--seed-key", default="", help="derive seeds from this name instead of the planner's "
+                                                   "(common random numbers across planners)")
 
 
 def _failed_record(planner: str, map_id: str, seed: int, err: BaseException) -> dict:
@@ -83,7 +87,7 @@ def _one(planner, m, seed, budget_scale, settings, cost_options) -> dict:
 def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_scale: float = 1.0,
             settings: dict | None = None, cost_options: dict | None = None, experiment: str = "",
             study: str = "main", variant: str = "", warm_start: bool = False,
-            run_dir: str | Path, out: str | Path, log=sys.stderr) -> list[dict]:
+            run_dir: str | Path, out: str | Path, log=sys.stderr, seed_key: str = "") -> list[dict]:
     run_dir = Path(run_dir)
     settings = dict(settings or {})
     cost_options = dict(cost_options or {})
@@ -93,7 +97,7 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
         d = run_dir / m.id
         d.mkdir(parents=True, exist_ok=True)
         for i in runs:
-            seed = derive_seed(base_seed, planner, m.id, i)
+            seed = derive_seed(base_seed, seed_key or planner, m.id, i)
             if warm_start:
                 model = str(d / f"model_run{i}")
                 tasks.append((m, d / f"run{i}_cold.json", i, "cold", seed, {**settings, "save_model_path": model}))
@@ -137,5 +141,6 @@ def main(args) -> int:
         return 2
     run_job(args.planner, maps, parse_runs(args.runs), base_seed=args.base_seed, budget_scale=args.budget_scale,
             settings=settings, cost_options=cost_options, experiment=args.experiment, study=args.study,
-            variant=args.variant, warm_start=args.warm_start, run_dir=args.run_dir, out=args.out)
+            variant=args.variant, warm_start=args.warm_start, run_dir=args.run_dir, out=args.out,
+            seed_key=args.seed_key)
     return 0

@@ -220,6 +220,15 @@ class CostModel:
                                np.empty((len(P) - 1, 4)), np.empty((6, len(P))))
         return Q
 
+    def samples(self, X) -> np.ndarray:
+        """The ns spline points of every path of the population X, shape (P, ns, 2)
+        (bit for bit :meth:`path` per row, in one compiled call)."""
+        X = as_population(X)
+        out = np.empty((X.shape[0], self.spline_points, 2))
+        t, seg, loc = self._grid(X.shape[1] + 2)
+        kernels.batch_spline_samples(X, self.start, self.goal, t, self._s, seg, loc, out)
+        return out
+
     def evaluate_polylines(self, Q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Score P polylines of equal length, Q (P, m, 2), e.g. two-point segments."""
         Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64))

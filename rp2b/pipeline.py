@@ -27,6 +27,10 @@ class ConfigError(ValueError):
 
 #: Planner families, usable as keys of ``maps_per_job``.
 FAMILIES = ("rl-de", "metaheuristic", "classical", "test")
+#: Studies whose jobs are named after their variant (configuration), not their planner.
+VARIANT_STUDIES = ("sensitivity", "rl")
+#: Seed name of the ``rl`` study: every configuration runs on the same seeds.
+RL_SEED_KEY = "rl-study"
 
 
 def slug(planner: str) -> str:
@@ -49,11 +53,12 @@ class Job:
     settings: dict
     variant: str = ""
     warm_start: bool = False
+    seed_key: str = ""   # seeds from this name instead of the planner's (common random numbers)
 
     @property
     def key(self) -> str:
         """The job's path below ``jobs/``: study/planner-or-variant/chunk."""
-        middle = self.variant_slug if self.study == "sensitivity" else self.slug
+        middle = self.variant_slug if self.study in VARIANT_STUDIES else self.slug
         return f"{self.study}/{middle}/{self.chunk}"
 
     @property
@@ -181,16 +186,56 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
             jobs.append(Job("warm_start", p, slug(p), chunk, part, f"0-{int(warm.get('runs', 5)) - 1}", s,
                             warm_start=True))
 
+    rl = studies.get("rl") or {}
+    if rl.get("enabled"):
+        jobs.extend(_rl_jobs(rl, registered, list(pool), overrides, per_job))
+
     suites = dict(config.get("suites") or {})
     for name, suite in suites.items():
         if isinstance(suite, dict) and "algorithms" in suite:
             _names(suite["algorithms"], registered, f"suites.{name}.algorithms")
+    if rl.get("enabled"):
+        warm = studies.get("warm_start") or {}
+        suites["rl_study"] = {"reference": rl.get("reference", "MODE"),
+                              "configurations": [c["name"] for c in rl["configurations"]],
+                              "figure_maps": list(rl.get("figure_maps") or []),
+                              "warm_planner": warm.get("planner", "DQSMODE") if warm.get("enabled") else None}
     report = config.get("report") or {}
     suites.update({k: v for k, v in report.items()})
     return Experiment(name=str(config.get("experiment", "experiment")), planners=planners, maps=maps,
                       jobs=jobs, budget_scale=float(config.get("budget_scale", 1.0)),
                       base_seed=int(config.get("base_seed", 0)), cost=dict(config.get("cost") or {}),
                       suites=suites, maps_file=maps_file, plugins=plugins)
+
+
+def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, per_job: int) -> list[Job]:
+    """Jobs of the ``rl`` study: every configuration (a planner plus settings, under its own name) on
+    the same maps and seeds (common random numbers, seeds from :data:`RL_SEED_KEY`)."""
+    from .registry import REGISTRY
+    rmaps = _names(rl.get("maps", "all"), pool, "studies.rl.maps")
+    confs = rl.get("configurations") or []
+    if not confs:
+        raise ConfigError("config key 'studies.rl.configurations': expected a non-empty list")
+    names = [c["name"] for c in confs]
+    if rl.get("reference", "MODE") not in names:
+        raise ConfigError(f"config key 'studies.rl.reference': {rl.get('reference', 'MODE')!r} is not one of the "
+                          f"configurations ({', '.join(names)})")
+    jobs, slugs = [], {}
+    for c in confs:
+        name, p = c["name"], c["planner"]
+        key = f"studies.rl.configurations.{name}"
+        _names([p], registered, key + ".planner")
+        s = {**dict(overrides.get(p) or {}), **dict(c.get("settings") or {})}
+        _check_settings(REGISTRY[p], s, key)
+        job = Job("rl", p, slug(p), "", [], "", s, variant=name, seed_key=RL_SEED_KEY)
+        other = slugs.setdefault(job.variant_slug, name)
+        if other != name:
+            raise ConfigError(f"config key 'studies.rl.configurations': names {other!r} and {name!r} give the "
+                              f"same file name {job.variant_slug!r}")
+        for chunk, part in _chunks(rmaps, int(rl.get("maps_per_job", per_job))):
+            jobs.append(Job("rl", p, slug(p), chunk, part, f"0-{int(rl.get('runs', 3)) - 1}", s, variant=name,
+                            seed_key=RL_SEED_KEY))
+    return jobs
 
 
 def write_suites(exp: Experiment, path: str | Path) -> None:
@@ -210,6 +255,8 @@ def job_command_args(exp: Experiment, job: Job) -> list[str]:
         args += ["--variant", job.variant]
     if job.warm_start:
         args.append("--warm-start")
+    if job.seed_key:
+        args += ["--seed-key", job.seed_key]
     if exp.maps_file:
         args += ["--maps", exp.maps_file]
     return args

@@ -14,6 +14,7 @@ Files written into STATS_DIR (docs/statistics.md lists their columns):
 - ``page.json``, ``page_differences.csv``
 - ``sensitivity.csv``, ``sensitivity.json``
 - ``warm_start.csv``, ``warm_start_tests.csv``
+- ``rl_study.csv``, ``rl_study_per_map.csv``, ``rl_study_signs.csv``, ``rl_warm_cold.csv``  what the RL part adds
 - ``manifest.json``             what was computed, what was skipped and why, options
 """
 from __future__ import annotations
@@ -28,6 +29,7 @@ import pandas as pd
 from .descriptive import describe, success_waypoints, success_waypoints_wide
 from .nonparametric import friedman, posthoc, wilcoxon_categories, wilcoxon_vs_reference
 from .ranking import sne_sr
+from .rl_study import rl_study, warm_cold
 from .studies import PAGE_FRACTIONS, page_convergence, sensitivity, warm_start
 from .suites import options as suite_options
 from .suites import resolve_names, suite_definitions
@@ -255,6 +257,27 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
             notes.append(f"warm_start: skipped ({e})")
     else:
         notes.append("warm_start: no runs of study 'warm_start' in the table, skipped")
+
+    # what the RL part adds (the rl study) and warm against cold at fixed budgets
+    rcfg = cfg.get("rl_study") or {}
+    if (runs["study"] == "rl").any():
+        try:
+            rs = rl_study(runs, reference=rcfg.get("reference", "MODE"), configurations=rcfg.get("configurations"),
+                          tolerance=o["wilcoxon_tolerance"], method=o["wilcoxon_method"], alpha=o["alpha"])
+            save_csv(rs.table, "rl_study.csv")
+            save_csv(rs.per_map, "rl_study_per_map.csv")
+            save_csv(rs.signs, "rl_study_signs.csv", index=True)
+            manifest["studies"]["rl"] = {"reference": rs.reference, "configurations": list(rs.table["configuration"]),
+                                         "figure_maps": rcfg.get("figure_maps") or []}
+            log(f"rl study: {len(rs.table)} configurations against {rs.reference}")
+        except ValueError as e:
+            notes.append(f"rl study: skipped ({e})")
+    if (runs["study"] == "warm_start").any():
+        try:
+            wc = warm_cold(runs, planner=rcfg.get("warm_planner"))
+            save_csv(wc, "rl_warm_cold.csv")
+        except ValueError as e:
+            notes.append(f"rl warm against cold: skipped ({e})")
 
     for n in notes:
         log("note: " + n)

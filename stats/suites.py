@@ -10,6 +10,8 @@ Layout (every part optional; docs/statistics.md)::
       "page":           {"a": "DQSMODE", "b": "MODE", "maps": ["M5", ...]},
       "sensitivity":    {"planner": "DQSMODE", "params": ["p_rl_init", "p_rl_min"]},
       "table3":         {"algorithms": ["A*", "Dijkstra", ...]},
+      "rl_study":       {"reference": "MODE", "configurations": ["MODE", "QSMODE", ...],
+                         "figure_maps": ["M3", ...], "warm_planner": "DQSMODE"},
       "violin_exclude": ["BAS", "CMAES", "PSO"],
       "convergence_top": 7,
       "options":        {"tie_correction": true, "wilcoxon_method": "approx",
@@ -58,7 +60,8 @@ DEFAULT_SUITES = {
     "options": DEFAULT_OPTIONS,
 }
 
-RESERVED = ("page", "sensitivity", "table3", "violin_exclude", "convergence_top", "options", "warm_start")
+RESERVED = ("page", "sensitivity", "table3", "violin_exclude", "convergence_top", "options", "warm_start",
+            "rl_study")
 
 
 def load_suites(path: str | Path | None) -> dict:

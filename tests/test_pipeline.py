@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from rp2b.pipeline import ConfigError, resolve
+from rp2b.pipeline import ConfigError, job_command_args, resolve
 from rp2b.registry import REGISTRY, load_all
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,7 +75,8 @@ def test_invalid_value_stops_before_any_job(tmp_path):
 def test_paper_dry_run_lists_every_planner_map_and_seed():
     load_all()
     exp = resolve(yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
-    planners = [n for n, c in REGISTRY.items() if c.family != "test" and not n.startswith("_")]
+    literal = {"QSMODE-literal", "DQSMODE-literal"}          # run in the rl study only
+    planners = [n for n, c in REGISTRY.items() if c.family != "test" and not n.startswith("_") and n not in literal]
     main = [j for j in exp.jobs if j.study == "main"]
     assert {(j.planner, m) for j in main for m in j.maps} == {(p, f"M{i}") for p in planners for i in range(1, 51)}
     assert all(j.runs == "0-29" for j in main)
@@ -84,6 +85,11 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     assert {m for j in sens for m in j.maps} == {f"M{i}" for i in range(1, 51)}
     warm = [j for j in exp.jobs if j.study == "warm_start"]
     assert warm and all(j.warm_start for j in warm)
+    rl = [j for j in exp.jobs if j.study == "rl"]
+    confs = {j.variant for j in rl}
+    assert {"MODE", "QSMODE", "DQSMODE", "QSMODE-literal", "DQSMODE-literal"} <= confs and len(confs) == 16
+    assert {m for j in rl for m in j.maps} == {f"M{i}" for i in range(1, 51)}
+    assert all(j.runs == "0-4" and j.seed_key == "rl-study" for j in rl)   # common random numbers
     # the Page test reads the DQSMODE and MODE traces of the main study
     assert {"DQSMODE", "MODE"} <= {j.planner for j in main}
     # and Snakemake itself builds that DAG
@@ -98,7 +104,7 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     classical = [p for p in planners if REGISTRY[p].family == "classical"]
     # one job per (planner, map), except the classical planners: one job over all 50 maps
     assert len(main) == (len(planners) - len(classical)) * 50 + len(classical)
-    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 50 + 50
+    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 50 + 50 + 16 * 50
 
 
 # ----------------------------------------------------------------------------- running
@@ -163,3 +169,41 @@ def test_interrupted_run_resumes_without_redoing_finished_work(tmp_path):
     # a second invocation has nothing left to do
     r = _snakemake(tmp_path, cfg, "results/ptest/runs.parquet")
     assert "Nothing to be done" in (r.stdout + r.stderr)
+
+
+def test_rl_study_jobs_share_seeds_and_check_their_names():
+    from rp2b.batch import run_job
+    from rp2b.maps import get_map
+    cfg = _base(studies={"rl": {"enabled": True, "maps": ["M3"], "runs": 2, "reference": "MODE",
+                                "configurations": [{"name": "MODE", "planner": "MODE"},
+                                                   {"name": "Q+cells", "planner": "QSMODE-literal",
+                                                    "settings": {"mode2_transitions": "cells"}}]}})
+    exp = resolve(cfg)
+    rl = [j for j in exp.jobs if j.study == "rl"]
+    assert [j.variant for j in rl] == ["MODE", "Q+cells"] and rl[1].settings == {"mode2_transitions": "cells"}
+    assert rl[1].key == "rl/Q_cells/M3"
+    args = job_command_args(exp, rl[1])
+    assert args[args.index("--seed-key") + 1] == "rl-study"
+    assert exp.suites["rl_study"]["reference"] == "MODE"
+    # the same seeds for every configuration
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        seeds = {}
+        for j in rl:
+            recs = run_job(j.planner, [get_map("M3")], [0, 1], base_seed=7, budget_scale=0.005, settings=j.settings,
+                           study="rl", variant=j.variant, run_dir=f"{d}/{j.variant_slug}", out=f"{d}/{j.variant_slug}.json",
+                           seed_key=j.seed_key, log=open("/dev/null", "w"))
+            seeds[j.variant] = [r["seed"] for r in recs]
+        assert seeds["MODE"] == seeds["Q+cells"]
+    bad = _base(studies={"rl": {"enabled": True, "configurations": [{"name": "a+b", "planner": "MODE"},
+                                                                    {"name": "a_b", "planner": "MODE"},
+                                                                    {"name": "MODE", "planner": "MODE"}]}})
+    with pytest.raises(ConfigError, match="same file name"):
+        resolve(bad)
+    noref = _base(studies={"rl": {"enabled": True, "configurations": [{"name": "x", "planner": "MODE"}]}})
+    with pytest.raises(ConfigError, match="reference"):
+        resolve(noref)
+    badset = _base(studies={"rl": {"enabled": True, "configurations": [
+        {"name": "MODE", "planner": "MODE"}, {"name": "q", "planner": "QSMODE", "settings": {"q_init": "maybe"}}]}})
+    with pytest.raises(ConfigError, match="q_init"):
+        resolve(badset)

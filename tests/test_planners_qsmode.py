@@ -20,7 +20,7 @@ def test_registered_names_and_settings():
         assert d["p_rl_init"] == 0.5 and d["p_rl_min"] == 0.0 and d["n_actions"] == 8
         assert d["c1_max"] == 20 and d["c2_max"] == 500 and d["grid_resolution"] == 0.15
         assert "warm_start_path" in d and "save_model_path" in d
-    d = get_planner("DQSMODE").defaults
+    d = get_planner("DQSMODE-literal").defaults      # Table 1 (the learning DQSMODE: docs/qsmode.md)
     assert (d["replay_memory"], d["batch_size"], d["n_freq"]) == (1000, 32, 5)
 
 

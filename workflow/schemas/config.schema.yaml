@@ -66,6 +66,28 @@ properties:
           maps: {$ref: "#/definitions/names"}
           runs: {type: integer, minimum: 1}
           maps_per_job: {type: integer, minimum: 1}
+      rl:
+        type: object
+        additionalProperties: false
+        description: "what the RL part adds: configurations of MODE/QSMODE/DQSMODE on common seeds (docs/study_rl.md)"
+        properties:
+          enabled: {type: boolean}
+          maps: {$ref: "#/definitions/names"}
+          runs: {type: integer, minimum: 1}
+          maps_per_job: {type: integer, minimum: 1}
+          reference: {type: string, description: "the configuration the others are tested against (MODE)"}
+          figure_maps: {type: array, items: {type: string}, description: "maps of the convergence figure"}
+          configurations:
+            type: array
+            minItems: 2
+            items:
+              type: object
+              additionalProperties: false
+              required: [name, planner]
+              properties:
+                name: {type: string, pattern: "^[A-Za-z0-9_.=+ -]+$"}
+                planner: {type: string}
+                settings: {type: object}
   suites:
     type: object
     description: "comparison suites of the statistics (see docs/statistics.md)"

@@ -1,0 +1,492 @@
+"""Cell chains of candidate paths and the cell-grain reward table (the learning RL part).
+
+A candidate path is scored on its ns spline points q_0 = start .. q_{ns-1} =
+goal (cost.md). Its *cell chain* is the sequence of grid cells that the
+polyline through those points passes, from the start cell on, one cell step
+at a time:
+
+- consecutive spline points whose cells are more than one step apart are
+  joined by the cells of Bresenham's line between the two cells (an
+  8-connected sequence); with 4 actions a diagonal step is split into its x
+  step and then its y step;
+- the chain follows the path only while the path is collision free: it stops
+  before the first spline segment [q_j, q_{j+1}] that meets an obstacle (q_{j+1}
+  inside an obstacle, or the segment crossing one, the tests of the cost
+  model), so a chain never leads through an obstacle, however conservative the
+  occupancy grid is near it;
+- it ends at the goal cell the first time it enters it (``reached``).
+
+Every cell of a chain is a cell that a collision-free piece of a scored path
+passes through. The rollout's free cells are the grid's free cells together
+with these *witnessed* cells (:func:`mark_witnessed`), so the rollout may
+move wherever a chain has moved.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from rp2b.grid import _round_half_away
+from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
+
+#: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
+N_COLS = 8
+
+__all__ = ["ChainCache", "chain_returns", "RewardTable", "gather_rows", "q_updates_rows", "path_chains", "chain_transitions", "mark_witnessed", "lookup_rewards", "store_rewards",
+           "action_index"]
+
+
+@numba.njit(cache=True)
+def _cell(p, o, res, n):  # pragma: no cover - compiled
+    c = int(_round_half_away((p - o) / res))
+    if c < 0:
+        c = 0
+    elif c > n - 1:
+        c = n - 1
+    return c
+
+
+@numba.njit(cache=True)
+def _segment_collides(ax, ay, bx, by, circles, rects):  # pragma: no cover - compiled
+    """The segment a -> b meets an obstacle: b strictly inside one, or the segment crosses one."""
+    for i in range(circles.shape[0]):
+        cx, cy, r = circles[i, 0], circles[i, 1], circles[i, 2]
+        dx, dy = bx - cx, by - cy
+        if dx * dx + dy * dy < r * r:
+            return True
+        if _segment_hits_circle(ax, ay, bx, by, cx, cy, r):
+            return True
+    for i in range(rects.shape[0]):
+        x0, x1, y0, y1 = rects[i, 0], rects[i, 1], rects[i, 2], rects[i, 3]
+        if x0 < bx < x1 and y0 < by < y1:
+            return True
+        if _segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _push(buf, n, x, y):  # pragma: no cover - compiled
+    """Append cell (x, y) at position n of the growable buffer; returns the buffer."""
+    if n == buf.shape[0]:
+        big = np.empty((2 * buf.shape[0], 2), np.int64)
+        big[:n] = buf[:n]
+        buf = big
+    buf[n, 0] = x
+    buf[n, 1] = y
+    return buf
+
+
+@numba.njit(cache=True)
+def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):  # pragma: no cover - compiled
+    """Cell chains of the spline-sampled paths Q (P, ns, 2) (see the module docstring).
+
+    Returns cells (total, 2) int64 (the chains one after another), offsets
+    (P + 1,) (chain p is cells[offsets[p]:offsets[p + 1]], starting with the
+    start cell), reached (P,) (the chain ends in the goal cell) and
+    collision_free (P,) (no spline segment meets an obstacle; paths with
+    ``known_free[p]`` set, e.g. from their violation 0, skip the collision
+    tests). Between the
+    cells of consecutive spline points the chain follows Bresenham's line
+    (4-connected when ``four``: a diagonal step becomes its x step, then its
+    y step).
+    """
+    P, m = Q.shape[0], Q.shape[1]
+    buf = np.empty((max(P * 64, 16), 2), np.int64)
+    offsets = np.zeros(P + 1, np.int64)
+    reached = np.zeros(P, np.bool_)
+    free = np.zeros(P, np.bool_)
+    n = 0
+    for p in range(P):
+        cx = _cell(Q[p, 0, 0], origin[0], res, nx)
+        cy = _cell(Q[p, 0, 1], origin[1], res, ny)
+        buf = _push(buf, n, cx, cy)
+        n += 1
+        ok = True
+        hit_goal = cx == goal[0] and cy == goal[1]
+        j = 0
+        while j < m - 1 and not hit_goal:
+            if not known_free[p] and _segment_collides(Q[p, j, 0], Q[p, j, 1], Q[p, j + 1, 0], Q[p, j + 1, 1],
+                                                       circles, rects):
+                ok = False
+                break
+            tx = _cell(Q[p, j + 1, 0], origin[0], res, nx)
+            ty = _cell(Q[p, j + 1, 1], origin[1], res, ny)
+            # Bresenham from (cx, cy) to (tx, ty), one cell step at a time
+            dx = abs(tx - cx)
+            dy = -abs(ty - cy)
+            sx = 1 if cx < tx else -1
+            sy = 1 if cy < ty else -1
+            err = dx + dy
+            while (cx != tx or cy != ty) and not hit_goal:
+                e2 = 2 * err
+                mx = e2 >= dy
+                my = e2 <= dx
+                if mx and my and four:
+                    err += dy
+                    cx += sx
+                    buf = _push(buf, n, cx, cy)
+                    n += 1
+                    if cx == goal[0] and cy == goal[1]:
+                        hit_goal = True
+                        break
+                    err += dx
+                    cy += sy
+                else:
+                    if mx:
+                        err += dy
+                        cx += sx
+                    if my:
+                        err += dx
+                        cy += sy
+                buf = _push(buf, n, cx, cy)
+                n += 1
+                if cx == goal[0] and cy == goal[1]:
+                    hit_goal = True
+            j += 1
+        if ok and not known_free[p]:
+            # the chain stopped at the goal: the rest of the path decides only the flag
+            for jj in range(j, m - 1):
+                if _segment_collides(Q[p, jj, 0], Q[p, jj, 1], Q[p, jj + 1, 0], Q[p, jj + 1, 1],
+                                     circles, rects):
+                    ok = False
+                    break
+        offsets[p + 1] = n
+        reached[p] = hit_goal
+        free[p] = ok
+    return buf[:n].copy(), offsets, reached, free
+
+
+@numba.njit(cache=True)
+def action_index(steps):  # pragma: no cover - compiled
+    """(3, 3) table: action of the cell step (dx, dy) at [dx + 1, dy + 1], -1 if none."""
+    t = -np.ones((3, 3), np.int64)
+    for a in range(steps.shape[0]):
+        t[steps[a, 0] + 1, steps[a, 1] + 1] = a
+    return t
+
+
+@numba.njit(cache=True)
+def chain_transitions(cells, offsets, rows, act, goal, backward):  # pragma: no cover - compiled
+    """Transitions (s, a, s', done) of the chains ``rows`` (indices into offsets), concatenated.
+
+    Within a chain the transitions are in path order (``backward`` False) or
+    from the goal end back to the start (``backward`` True); chains follow
+    each other in the order of ``rows``.
+    """
+    n = 0
+    for i in range(rows.size):
+        p = rows[i]
+        n += max(offsets[p + 1] - offsets[p] - 1, 0)
+    s = np.empty((n, 2), np.int64)
+    s2 = np.empty((n, 2), np.int64)
+    a = np.empty(n, np.int64)
+    done = np.zeros(n, np.bool_)
+    t = 0
+    for i in range(rows.size):
+        p = rows[i]
+        lo, hi = offsets[p], offsets[p + 1]
+        k = hi - lo - 1
+        for j in range(k):
+            jj = k - 1 - j if backward else j
+            u = lo + jj
+            s[t, 0] = cells[u, 0]
+            s[t, 1] = cells[u, 1]
+            s2[t, 0] = cells[u + 1, 0]
+            s2[t, 1] = cells[u + 1, 1]
+            a[t] = act[cells[u + 1, 0] - cells[u, 0] + 1, cells[u + 1, 1] - cells[u, 1] + 1]
+            done[t] = cells[u + 1, 0] == goal[0] and cells[u + 1, 1] == goal[1]
+            t += 1
+    return s, a, s2, done
+
+
+@numba.njit(cache=True)
+def mark_witnessed(W, cells, offsets, rows):  # pragma: no cover - compiled
+    """W[iy, ix] = True for every cell of the chains ``rows``."""
+    for i in range(rows.size):
+        p = rows[i]
+        for u in range(offsets[p], offsets[p + 1]):
+            W[cells[u, 1], cells[u, 0]] = True
+
+
+@numba.njit(cache=True)
+def lookup_rewards(R, s, a):  # pragma: no cover - compiled
+    """Rewards of (s, a) from the table R (ny, nx, n_a) (NaN = not yet known).
+
+    Returns r (n,) (NaN where unknown) and the unknown (cell, action) pairs,
+    each once, as rows (ix, iy, a) in first-use order. The table entries of
+    the returned pairs are set to +inf (pending) so that a pair is listed once.
+    """
+    n = a.size
+    r = np.empty(n)
+    miss = np.empty((n, 3), np.int64)
+    k = 0
+    for t in range(n):
+        v = R[s[t, 1], s[t, 0], a[t]]
+        if v != v:
+            miss[k, 0] = s[t, 0]
+            miss[k, 1] = s[t, 1]
+            miss[k, 2] = a[t]
+            k += 1
+            R[s[t, 1], s[t, 0], a[t]] = np.inf
+        r[t] = v
+    return r, miss[:k]
+
+
+@numba.njit(cache=True)
+def store_rewards(R, miss, values, r, s, a):  # pragma: no cover - compiled
+    """Write the queried rewards into R, then fill the unknown entries of r from R."""
+    for k in range(miss.shape[0]):
+        R[miss[k, 1], miss[k, 0], miss[k, 2]] = values[k]
+    for t in range(a.size):
+        if not (r[t] == r[t]) or r[t] == np.inf:
+            r[t] = R[s[t, 1], s[t, 0], a[t]]
+
+
+class ChainCache:
+    """Cell-grain transitions of the population, kept per individual id (the learning RL part).
+
+    For every individual that is new since the last call, :meth:`update`
+    finds whether its path is collision free (its violation, from the cost
+    model), computes its spline points and cell chain (:func:`path_chains`),
+    the chain's transitions in the configured order (:func:`chain_transitions`)
+    and their rewards from the per-map reward table (:class:`RewardTable`),
+    and widens the rollout's free cells by the chain's cells (every chain
+    cell lies on a collision-free piece of a scored path). With
+    ``free_only`` (the default) only collision-free paths give chains;
+    otherwise a colliding path gives the chain of its collision-free prefix
+    too.
+
+    Storage: ids are the MODE core's increasing integers, so the per-id
+    start, count and flag live in arrays indexed by id, and the transition
+    rows (sx, sy, a, s2x, s2y, done, r, G: the return to the goal) in one append-only pool that is
+    compacted when it holds mostly dead rows.
+    """
+
+    def __init__(self, world, cost_model, rewards, backward: bool, free_only: bool = True, gamma: float = 0.9):
+        self.world = world
+        self.cost_model = cost_model
+        self.rewards = rewards
+        self.backward = bool(backward)
+        self.free_only = bool(free_only)
+        self.gamma = float(gamma)
+        self.four = world.n_actions == 4
+        if world.n_actions not in (4, 8):
+            raise ValueError(f"cell transitions need 4 or 8 actions (one cell step each), got {world.n_actions}")
+        self.act = action_index(world.steps)
+        self._circles = np.ascontiguousarray(cost_model.circles)
+        self._rects = np.ascontiguousarray(cost_model.rects)
+        self.known = np.zeros(1024, bool)
+        self.free = np.zeros(1024, bool)
+        self.start = np.zeros(1024, np.int64)
+        self.count = np.zeros(1024, np.int64)
+        self.pool = np.empty((4096, N_COLS))
+        self.used = 0
+        self.chains_built = 0
+
+    def _grow_ids(self, top: int) -> None:
+        n = len(self.known)
+        if top < n:
+            return
+        m = max(2 * n, top + 1)
+        for name in ("known", "free", "start", "count"):
+            a = getattr(self, name)
+            b = np.zeros(m, a.dtype)
+            b[:n] = a
+            setattr(self, name, b)
+
+    def _append(self, rows: np.ndarray, ids: np.ndarray) -> int:
+        """Room for ``len(rows)`` rows at the end of the pool (compacting to the live ``ids``)."""
+        k = len(rows)
+        if self.used + k > len(self.pool):
+            live = ids[self.known[ids]]
+            need = int(self.count[live].sum()) + k
+            pool = np.empty((max(2 * need, 4096), N_COLS))
+            pos = 0
+            for i in live.tolist():
+                c = int(self.count[i])
+                pool[pos:pos + c] = self.pool[self.start[i]:self.start[i] + c]
+                self.start[i] = pos
+                pos += c
+            self.known[:] = False
+            self.known[live] = True
+            self.pool, self.used = pool, pos
+        at = self.used
+        self.pool[at:at + k] = rows
+        self.used += k
+        return at
+
+    def update(self, X: np.ndarray, ids: np.ndarray, blocked: np.ndarray | None) -> None:
+        """Bring the cache to the population (X, ids); clear ``blocked`` along new chains."""
+        ids = np.asarray(ids, np.int64)
+        self._grow_ids(int(ids.max()))
+        new = np.flatnonzero(~self.known[ids])
+        if not new.size:
+            return
+        nid = ids[new]
+        Xn = X[new]
+        _, _, viol = self.cost_model.evaluate(Xn)     # the violation its evaluation computed
+        ok = viol == 0.0
+        self.free[nid] = ok
+        self.known[nid] = True
+        self.count[nid] = 0
+        sel = np.flatnonzero(ok) if self.free_only else np.arange(len(new))
+        if not sel.size:
+            return
+        w = self.world
+        Q = self.cost_model.samples(Xn[sel])
+        cells, offsets, reached, _ = path_chains(Q, w.origin, w.res, w.nx, w.ny, w.goal, self._circles,
+                                                 self._rects, self.four, ok[sel])
+        if blocked is not None and len(cells):
+            blocked[cells[:, 1], cells[:, 0]] = False
+        order = np.arange(len(sel), dtype=np.int64)
+        s, a, s2, done = chain_transitions(cells, offsets, order, self.act, w.goal, self.backward)
+        r = self.rewards.of(s, a)
+        packed = np.empty((len(a), N_COLS))
+        packed[:, 0:2] = s
+        packed[:, 2] = a
+        packed[:, 3:5] = s2
+        packed[:, 5] = done
+        packed[:, 6] = r
+        counts = np.maximum(np.diff(offsets) - 1, 0)
+        chain_returns(packed, counts, reached.astype(np.bool_), self.gamma, self.backward)
+        at = self._append(packed, ids)
+        sid = nid[sel]
+        self.count[sid] = counts
+        self.start[sid] = at + np.concatenate([[0], np.cumsum(counts)[:-1]])
+        self.chains_built += len(sel)
+
+    def any_free(self, X: np.ndarray, ids: np.ndarray, blocked: np.ndarray | None) -> bool:
+        """Does the population (X, ids) hold a collision-free path? New individuals are brought
+        into the cache only when the ones already known hold none."""
+        ids = np.asarray(ids, np.int64)
+        if ids.max() < len(self.known):
+            k = self.known[ids]
+            if (self.free[ids] & k).any():
+                return True
+            if k.all():
+                return False
+        self.update(X, ids, blocked)
+        return bool(self.free[ids].any())
+
+    def gathered(self, ids: np.ndarray) -> np.ndarray:
+        """The transition rows of the chains of ``ids``, in population order, (n, 7)."""
+        return gather_rows(self.pool, self.start[ids], self.count[ids])
+
+    def transitions(self, ids: np.ndarray, returns: bool = False):
+        """(s, a, r, s2, done) of the chains of ``ids``, in population order; with ``returns`` also
+        the discounted return from each transition to the goal along its chain (NaN for a chain
+        that does not reach the goal)."""
+        T = self.gathered(np.asarray(ids, np.int64))
+        ii = T[:, :5].astype(np.int64)
+        out = (ii[:, 0:2], ii[:, 2], T[:, 6].copy(), ii[:, 3:5], T[:, 5] != 0.0)
+        return out + (T[:, 7].copy(),) if returns else out
+
+
+@numba.njit(cache=True)
+def chain_returns(T, counts, reached, gamma, backward):  # pragma: no cover - compiled
+    """Column 7 of the packed rows T: G_t = r_t + gamma * G_{t+1} along each chain, G = r at the
+    transition into the goal (terminal); NaN for the chains that do not reach the goal.
+    ``counts`` are the chains' transition counts, their rows in T one chain after another, in path
+    order or (``backward``) from the goal end."""
+    lo = 0
+    for p in range(counts.size):
+        k = counts[p]
+        if not reached[p]:
+            for j in range(k):
+                T[lo + j, 7] = np.nan
+        else:
+            g = 0.0
+            for j in range(k):
+                u = lo + j if backward else lo + k - 1 - j     # from the goal end back to the start
+                g = T[u, 6] + gamma * g if j > 0 else T[u, 6]
+                T[u, 7] = g
+        lo += k
+
+
+@numba.njit(cache=True)
+def gather_rows(pool, start, count):  # pragma: no cover - compiled
+    """pool[start[i]:start[i] + count[i]] for every i, one after another."""
+    n = 0
+    for i in range(start.size):
+        n += count[i]
+    out = np.empty((n, pool.shape[1]))
+    t = 0
+    for i in range(start.size):
+        for u in range(start[i], start[i] + count[i]):
+            for c in range(pool.shape[1]):
+                out[t, c] = pool[u, c]
+            t += 1
+    return out
+
+
+@numba.njit(cache=True)
+def q_updates_rows(Q, T, alpha, gamma):  # pragma: no cover - compiled
+    """Eq. (19) applied in order to the packed transition rows T (n, 7) (sx, sy, a, s2x, s2y, done, r);
+    the same arithmetic as :func:`planners.qlearning.q_updates`."""
+    na = Q.shape[2]
+    for t in range(T.shape[0]):
+        ix, iy, a = int(T[t, 0]), int(T[t, 1]), int(T[t, 2])
+        jx, jy = int(T[t, 3]), int(T[t, 4])
+        fut = 0.0
+        if T[t, 5] == 0.0:
+            fut = Q[jy, jx, 0]
+            for b in range(1, na):
+                if Q[jy, jx, b] > fut:
+                    fut = Q[jy, jx, b]
+        q = Q[iy, ix, a]
+        Q[iy, ix, a] = q + alpha * (T[t, 6] + gamma * fut - q)
+
+
+class RewardTable:
+    """Rewards of one-cell moves, tabulated per map: r(s, a) depends only on the cell and the action.
+
+    r = max(-(|c(s') - goal| + c(s -> s')), floor) with c(s -> s') the path
+    cost between the two cell centres (a reward query), ``goal_reward`` for
+    a move into the goal cell. A (cell, action) pair is queried, and counted
+    as a reward query, the first time it is used; later uses read the table.
+    """
+
+    def __init__(self, world, problem, tabulate: bool = True):
+        self.world = world
+        self.problem = problem
+        self.tabulate = bool(tabulate)
+        self.R = np.full((world.ny, world.nx, world.n_actions), np.nan)
+        self.queried = 0
+
+    def of(self, s, a) -> np.ndarray:
+        """Rewards of the moves (cells s (n, 2), actions a (n,)).
+
+        Without ``tabulate`` every move is a reward query (as the literal
+        reading's queries; the table is cleared after each call)."""
+        s = np.ascontiguousarray(s, np.int64)
+        a = np.ascontiguousarray(a, np.int64)
+        if not self.tabulate:
+            miss = np.stack([s[:, 0], s[:, 1], a], axis=1)
+            r = np.full(len(a), np.nan)
+            if len(a):
+                self._query(miss, r, s, a)
+                self.R[miss[:, 1], miss[:, 0], miss[:, 2]] = np.nan
+            return r
+        r, miss = lookup_rewards(self.R, s, a)
+        if len(miss):
+            self._query(miss, r, s, a)
+        return r
+
+    def _query(self, miss, r, s, a) -> None:
+        """Query the pairs ``miss`` (rows ix, iy, a), store them and fill r."""
+        w = self.world
+        c0 = miss[:, :2]
+        c1 = c0 + w.steps[miss[:, 2]]
+        at_goal = (c1[:, 0] == w.goal[0]) & (c1[:, 1] == w.goal[1])
+        vals = np.full(len(miss), w.goal_reward)
+        mv = ~at_goal
+        if mv.any():
+            A, B = w.centers(c0[mv]), w.centers(c1[mv])
+            before = self.problem.reward_queries
+            try:
+                seg = self.problem.segment_costs(A, B)
+            finally:   # a charged query may run out of budget part way: count what was charged
+                self.queried += self.problem.reward_queries - before
+            vals[mv] = np.maximum(-(np.linalg.norm(B - w.goal_xy, axis=1) + seg), w.reward_floor)
+        store_rewards(self.R, miss, vals, r, s, a)

@@ -1,0 +1,166 @@
+"""The two RL configurations of QSMODE/DQSMODE: the literal reading kept bit for bit, the learning one
+reaching the goal; cell chains, the reward table and the rollout rules."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rp2b.cost import CostModel
+from rp2b.maps import get_map
+from rp2b.problem import Problem
+from rp2b.registry import get_planner
+from rp2b.runner import run
+
+from planners._cell_chains import RewardTable, action_index, chain_transitions, path_chains
+from planners.qlearning import GridWorld, QTable, greedy_rollout_fresh
+from planners.qsmode import DQN_LEARNING, DQN_LITERAL, RL_LEARNING, RL_LITERAL
+
+DATA = Path(__file__).parent / "data" / "rl_literal_records.json"
+#: info keys the literal configuration gained with the rollout-success share (no effect on the search)
+NEW_INFO = {"rl_feasible_iterations", "rl_goal_iterations", "rl_goal_share"}
+
+
+def _strip(d: dict) -> dict:
+    d = dict(d)
+    for k in ("settings", "settings_digest", "versions", "planner"):
+        d.pop(k, None)
+    d["info"] = {k: v for k, v in d["info"].items() if k not in NEW_INFO}
+    return d
+
+
+@pytest.mark.parametrize("case", json.loads(DATA.read_text()), ids=lambda c: f"{c['planner']}-{c['map']}")
+def test_literal_configuration_is_bit_identical_to_the_first_implementation(case):
+    """QSMODE-literal / DQSMODE-literal reproduce the records the RL part gave before the learning
+    configuration existed (tests/data/rl_literal_records.json), every field but timing."""
+    r = run(case["planner"] + "-literal", case["map"], case["seed"], budget_scale=case["budget_scale"])
+    assert _strip(r.comparable()) == case["record"]
+    assert r.info["rl_paths"] == 0                      # the literal reading never reaches the goal here
+    assert r.info["rl_feasible_iterations"] > 0
+
+
+def test_defaults_are_the_learning_configuration_and_variants_the_literal_one():
+    for name in ("QSMODE", "DQSMODE"):
+        d = get_planner(name).defaults
+        assert {k: d[k] for k in RL_LEARNING} == RL_LEARNING
+        lit = get_planner(name + "-literal").defaults
+        assert {k: lit[k] for k in RL_LITERAL} == RL_LITERAL
+        own = set(RL_LITERAL) | set(DQN_LITERAL)
+        assert {k: v for k, v in lit.items() if k not in own} == {k: v for k, v in d.items() if k not in own}
+    lit = get_planner("DQSMODE-literal").defaults
+    assert {k: lit[k] for k in DQN_LITERAL} == DQN_LITERAL
+    assert (lit["replay_memory"], lit["batch_size"], lit["learning_rate"]) == (1000, 32, 1e-3)  # Table 1
+    d = get_planner("DQSMODE").defaults
+    assert {k: d[k] for k in DQN_LEARNING} == DQN_LEARNING
+
+
+@pytest.mark.parametrize("map_id", ["M14", "M30", "M45"])   # multiple obstacles, narrow passage, maze
+def test_learning_qsmode_rollout_reaches_the_goal(map_id):
+    r = run("QSMODE", map_id, 3, budget_scale=0.2)
+    assert r.status == "ok", r.error
+    i = r.info
+    assert i["rl_feasible_iterations"] > 50
+    assert i["rl_goal_share"] >= 0.8
+    assert i["rl_paths"] >= i["rl_goal_iterations"] > 0
+    assert i["rl_accepted"] > 0                          # some RL paths replaced the worst individual
+
+
+def _chains(m, X, n_actions=8):
+    cm = CostModel(m)
+    w = GridWorld(m, 0.15, n_actions, 1000.0, -200.0, -1000.0)
+    Q = cm.samples(X)
+    return w, cm, Q, path_chains(Q, w.origin, w.res, w.nx, w.ny, w.goal, np.ascontiguousarray(cm.circles),
+                                 np.ascontiguousarray(cm.rects), n_actions == 4, np.zeros(len(X), bool))
+
+
+@pytest.mark.parametrize("n_actions", [8, 4])
+def test_chains_are_connected_and_follow_the_collision_free_prefix(n_actions):
+    m = get_map("M30")
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-10, 10, size=(40, m.nd * 2))
+    X[0] = m.straight_line().reshape(-1)
+    w, cm, Q, (cells, off, reached, free) = _chains(m, X, n_actions)
+    _, _, viol = cm.evaluate(X)
+    assert np.array_equal(free, viol == 0.0)           # the chain's collision test is the cost model's
+    assert np.array_equal(cells[off[:-1]], np.repeat(w.start[None], len(X), 0))
+    for p in range(len(X)):
+        c = cells[off[p]:off[p + 1]]
+        d = np.abs(np.diff(c, axis=0))
+        if n_actions == 8:
+            assert np.all(d.max(axis=1) == 1)          # one 8-neighbour step per transition
+        else:
+            assert np.all(d.sum(axis=1) == 1)          # one 4-neighbour step
+        assert reached[p] == bool(np.all(c[-1] == w.goal))
+        if free[p]:
+            assert reached[p]                          # a collision-free path's chain ends at the goal
+        goal_hits = np.all(c == w.goal, axis=1)
+        assert goal_hits.sum() <= 1                   # cut at the first entry into the goal cell
+
+
+def test_chain_transitions_forward_and_backward():
+    m = get_map("M14")
+    X = m.straight_line().reshape(1, -1)
+    w, cm, Q, (cells, off, reached, free) = _chains(m, X)
+    act = action_index(w.steps)
+    rows = np.array([0])
+    s, a, s2, done = chain_transitions(cells, off, rows, act, w.goal, False)
+    assert len(a) == len(cells) - 1
+    assert np.array_equal(s2 - s, w.steps[a])
+    assert done[-1] == reached[0] and not done[:-1].any()
+    sb, ab, s2b, doneb = chain_transitions(cells, off, rows, act, w.goal, True)
+    assert np.array_equal(sb, s[::-1]) and np.array_equal(ab, a[::-1]) and np.array_equal(doneb, done[::-1])
+
+
+def test_reward_table_queries_each_pair_once():
+    m = get_map("M16")
+    p = Problem.for_map(m, budget_scale=0.01)
+    w = GridWorld(m, 0.15, 8, 1000.0, -200.0, -1000.0)
+    w.bind(p)
+    t = RewardTable(w, p)
+    s = np.array([[10, 10], [10, 10], [11, 10], [10, 10]])
+    a = np.array([0, 0, 3, 5])
+    r1 = t.of(s, a)
+    assert p.reward_queries == 3 == t.queried
+    r2 = t.of(s[::-1], a[::-1])
+    assert p.reward_queries == 3                       # already tabulated: no new query
+    assert np.array_equal(r1, r2[::-1]) and r1[0] == r1[1]
+    # the same formula as a fresh query of the literal reading
+    s2 = s + w.steps[a]
+    fresh = w.rewards(p, s, s2, np.zeros(len(s), np.int64))
+    assert np.allclose(r1, fresh, rtol=0, atol=0)
+    # without tabulation every move is a query
+    u = RewardTable(w, p, tabulate=False)
+    q0 = p.reward_queries
+    assert np.array_equal(u.of(s, a), r1) and p.reward_queries == q0 + 4
+    assert np.array_equal(u.of(s, a), r1) and p.reward_queries == q0 + 8
+
+
+def test_charged_reward_queries_are_counted_once_per_pair():
+    a = run("QSMODE", "M22", 2, budget_scale=0.03, charge_reward_queries=True)
+    assert a.status == "ok" and a.fes_used == a.budget
+    assert a.reward_queries == a.info["rl_reward_pairs"]
+
+
+def test_fresh_rollout_never_revisits_and_fails_when_boxed_in():
+    occ = np.zeros((5, 5), bool)
+    steps = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]])
+    seen = np.zeros((5, 5), np.int64)
+    Q = np.zeros((5, 5, 4))
+    Q[..., 0] = 1.0                                    # always prefer +x
+    out, n, ok = greedy_rollout_fresh(Q, occ, np.array([0, 0]), np.array([4, 0]), steps, 50, seen, 1)
+    assert ok and n == 3 and np.array_equal(out[:n], [[1, 0], [2, 0], [3, 0]])
+    # goal walled off: the rollout may not step back into visited cells, so it ends
+    occ[:, 3] = True
+    out, n, ok = greedy_rollout_fresh(Q, occ, np.array([0, 0]), np.array([4, 0]), steps, 500, seen, 2)
+    assert not ok and n < 15
+    cells = {tuple(c) for c in out[:n]}
+    assert len(cells) == n                            # no cell twice
+
+
+def test_pessimistic_start():
+    m = get_map("M3")
+    w = GridWorld(m, 0.15, 8, 1000.0, -200.0, -1000.0)
+    q = QTable(w, 0.6, 0.9, q0=-1000.0 / (1 - 0.9))
+    assert np.all(q.Q == -1000.0 / (1 - 0.9)) and q.Q[0, 0, 0] == pytest.approx(-10000.0)
+    assert get_planner("QSMODE")()._q0() == pytest.approx(-10000.0)
+    assert get_planner("QSMODE-literal")()._q0() == 0.0
