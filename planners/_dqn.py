@@ -48,35 +48,9 @@ class QNetwork(nn.Module):
         return F.linear(h, l3.weight, l3.bias)
 
 
-class CellQNetwork(nn.Module):
-    """Q-network on the cell itself (one-hot input): the first layer is a per-cell table of
-    NH1 pre-activations (an embedding, trained sparsely), then the paper's two ReLU layers' shape:
-    ReLU, NH1 -> NH2, ReLU, NH2 -> n_a."""
-
-    def __init__(self, n_cells: int, n_actions: int, nh1: int, nh2: int):
-        super().__init__()
-        self.emb = nn.Embedding(n_cells, nh1, sparse=True)
-        self.b1 = nn.Parameter(torch.zeros(nh1))
-        self.l2 = nn.Linear(nh1, nh2)
-        self.l3 = nn.Linear(nh2, n_actions)
-
-    @property
-    def out(self) -> nn.Linear:
-        return self.l3
-
-    def forward(self, idx: torch.Tensor) -> torch.Tensor:
-        h = torch.relu(self.emb(idx) + self.b1)
-        h = torch.relu(F.linear(h, self.l2.weight, self.l2.bias))
-        return F.linear(h, self.l3.weight, self.l3.bias)
-
-    def weights(self) -> list[np.ndarray]:
-        """(W1, b1, W2, b2, W3, b3) as float32 views, W1 the (n_cells, NH1) table."""
-        return [t.detach().numpy() for t in (self.emb.weight, self.b1, self.l2.weight, self.l2.bias,
-                                             self.l3.weight, self.l3.bias)]
-
-
-#: Inputs of the Q-network: the paper's scaled (x, y), with Fourier features, or the cell itself.
-ENCODINGS = ("xy", "fourier", "cell")
+#: Inputs of this (torch) Q-network: the paper's scaled (x, y), or with Fourier features. The cell
+#: input (``dqn_input = "cell"``) is :class:`planners._cell_dqn.CellDQN`.
+ENCODINGS = ("xy", "fourier")
 
 
 @numba.njit(cache=True)
@@ -155,12 +129,12 @@ class DQNAgent:
                  untried_target: bool = False):
         """``hidden`` (NH1, NH2) (None: the paper's :func:`hidden_sizes`); ``encoding`` the input
         (:data:`ENCODINGS`): ``xy`` the scaled cell centre (the paper), ``fourier`` with the sines
-        and cosines of pi k x, k = 1..``fourier``, ``cell`` the cell itself (:class:`CellQNetwork`,
-        trained with SparseAdam on its table and Adam on the rest); the network predicts
+        and cosines of pi k x, k = 1..``fourier``; the network predicts
         Q / ``value_scale``; ``q0`` != 0 starts the output layer's biases at q0 / value_scale
         (the pessimistic start). ``untried_target``: every training step also pulls the outputs of the
         actions never taken from a batch state towards q0 / value_scale (the network form of a
-        pessimistic table start, which a network would otherwise forget as soon as it generalises)."""
+        pessimistic table start, which a network would otherwise forget as soon as it generalises;
+        the rollout then values those actions at q0 too)."""
         torch.set_num_threads(1)
         self.world = world
         self.gamma = float(gamma)
@@ -180,42 +154,28 @@ class DQNAgent:
         seed = int(rng.integers(0, 2 ** 62))
         gen_state = torch.random.get_rng_state()
         torch.manual_seed(seed)
-        if encoding == "cell":
-            self.main = CellQNetwork(world.ny * world.nx, world.n_actions, nh1, nh2)
-            self.target = CellQNetwork(world.ny * world.nx, world.n_actions, nh1, nh2)
-        else:
-            self.main = QNetwork(world.n_actions, nh1, nh2, n_in)
-            self.target = QNetwork(world.n_actions, nh1, nh2, n_in)
+        self.main = QNetwork(world.n_actions, nh1, nh2, n_in)
+        self.target = QNetwork(world.n_actions, nh1, nh2, n_in)
         torch.random.set_rng_state(gen_state)
         if q0 != 0.0:
             with torch.no_grad():
-                out = self.main.out if encoding == "cell" else self.main.net[4]
-                out.bias.fill_(q0 / self.value_scale)
+                self.main.net[4].bias.fill_(q0 / self.value_scale)
         self.sync_target()
         self.untried_target = bool(untried_target)
         self._q0s = float(q0) / self.value_scale
         if self.untried_target:
             self.experienced = np.zeros((world.ny, world.nx, world.n_actions), bool)
-        if self.untried_target or encoding == "cell":
+        if self.untried_target:
             self._cells = np.zeros((int(memory), 2), np.int64)
             self._cells2 = np.zeros((int(memory), 2), np.int64)
-        if encoding == "cell":
-            self.opt_sparse = torch.optim.SparseAdam([self.main.emb.weight], lr=float(lr))
-            self.opt = torch.optim.Adam([p for n_, p in self.main.named_parameters() if n_ != "emb.weight"],
-                                        lr=float(lr), fused=True)
-        else:
-            self.opt_sparse = None
-            self.opt = torch.optim.Adam(self.main.parameters(), lr=float(lr), fused=True)
+        self.opt = torch.optim.Adam(self.main.parameters(), lr=float(lr), fused=True)
         self.memory = ReplayMemory(memory)
         self.train_steps = 0
         self.syncs = 0
         self.last_loss = float("nan")
-        if encoding == "cell":
-            self._grid_in = torch.arange(world.ny * world.nx)
-        else:
-            centers = world.centers(np.stack(np.meshgrid(np.arange(world.nx), np.arange(world.ny)),
-                                             axis=-1).reshape(-1, 2))
-            self._grid_in = self.encode(torch.from_numpy(self.scale(centers)))
+        centers = world.centers(np.stack(np.meshgrid(np.arange(world.nx), np.arange(world.ny)),
+                                         axis=-1).reshape(-1, 2))
+        self._grid_in = self.encode(torch.from_numpy(self.scale(centers)))
 
     def encode(self, x: torch.Tensor) -> torch.Tensor:
         """Network input of scaled points (n, 2): themselves, or with their Fourier features."""
@@ -245,10 +205,9 @@ class DQNAgent:
             if k:
                 pos = (self.memory.pos + np.arange(k)) % self.memory.capacity
                 self._G[pos] = np.nan if returns is None else np.asarray(returns, float)[-k:]
-        if (self.untried_target or self.encoding == "cell") and len(a):
+        if self.untried_target and len(a):
             s_i = np.asarray(s, np.int64)
-            if self.untried_target:
-                self.experienced[s_i[:, 1], s_i[:, 0], np.asarray(a, np.int64)] = True
+            self.experienced[s_i[:, 1], s_i[:, 0], np.asarray(a, np.int64)] = True
             k = min(len(a), self.memory.capacity)
             pos = (self.memory.pos + np.arange(k)) % self.memory.capacity
             self._cells[pos] = s_i[-k:]
@@ -257,14 +216,8 @@ class DQNAgent:
 
     def loss_on(self, idx: np.ndarray) -> torch.Tensor:
         m = self.memory
-        if self.encoding == "cell":
-            nx = self.world.nx
-            c, c2 = self._cells[idx], self._cells2[idx]
-            s = torch.from_numpy(c[:, 1] * nx + c[:, 0])
-            s2 = torch.from_numpy(c2[:, 1] * nx + c2[:, 0])
-        else:
-            s = self.encode(torch.from_numpy(m.S[idx]))
-            s2 = self.encode(torch.from_numpy(m.S2[idx]))
+        s = self.encode(torch.from_numpy(m.S[idx]))
+        s2 = self.encode(torch.from_numpy(m.S2[idx]))
         a = torch.from_numpy(m.A[idx])
         r = torch.from_numpy(m.R[idx])
         if self.value_scale != 1.0:
@@ -291,12 +244,8 @@ class DQNAgent:
         """One Adam step on the transitions ``idx`` of the memory (Eq. 20-21)."""
         loss = self.loss_on(idx)
         self.opt.zero_grad(set_to_none=True)
-        if self.opt_sparse is not None:
-            self.opt_sparse.zero_grad(set_to_none=True)
         loss.backward()
         self.opt.step()
-        if self.opt_sparse is not None:
-            self.opt_sparse.step()
         self.train_steps += 1
         if self.train_steps % self.n_freq == 0:
             self.sync_target()
@@ -318,20 +267,19 @@ class DQNAgent:
         never re-enters a visited cell (see :meth:`GridWorld.rollout_waypoints`)."""
         from .qlearning import greedy_rollout_mlp, greedy_rollout_net
         w = self.world
-        if self.encoding == "cell":
-            P = self.main.weights()
-        else:
-            lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
-            P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views
+        lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
+        P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views
         if blocked is None and not fresh and self.encoding == "xy":
             out, n, ok = greedy_rollout_mlp(*P, self._lo, self._span,
                                             w.origin, w.res, w.occ, w.start, w.goal, w.steps, int(c2_max))
         else:
             seen, stamp = w.fresh_stamp()
+            known = (self.experienced.reshape(-1, w.n_actions) if self.untried_target
+                     else np.zeros((0, w.n_actions), np.bool_))
             out, n, ok = greedy_rollout_net(*P, self._lo, self._span, w.origin, w.res,
                                             w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
-                                            int(c2_max), self.fourier, self.encoding == "cell", bool(fresh),
-                                            seen, stamp)
+                                            int(c2_max), self.fourier, False, bool(fresh), seen, stamp,
+                                            known, self._q0s)
         return w.waypoints_of(out, n, ok, nd)
 
     def table(self) -> np.ndarray:
@@ -348,7 +296,6 @@ class DQNAgent:
         torch.save({"kind": "qnetwork", "n_actions": w.n_actions, "hidden": list(self.hidden),
                     "encoding": self.encoding, "fourier": self.fourier, "value_scale": self.value_scale,
                     "untried_target": self.untried_target,
-                    **({"optimizer_sparse": self.opt_sparse.state_dict()} if self.opt_sparse is not None else {}),
                     **({"experienced": torch.from_numpy(self.experienced), "cells": torch.from_numpy(self._cells),
                         "cells2": torch.from_numpy(self._cells2)} if hasattr(self, "_cells") else {}),
                     "map_id": w.map.id, "bounds": [float(x) for x in (*self._lo, *self._span)],
@@ -371,8 +318,6 @@ class DQNAgent:
         self.main.load_state_dict(d["main"])
         self.target.load_state_dict(d["target"])
         self.opt.load_state_dict(d["optimizer"])
-        if self.opt_sparse is not None and "optimizer_sparse" in d:
-            self.opt_sparse.load_state_dict(d["optimizer_sparse"])
         self.memory.load(d["memory"])
         if hasattr(self, "_cells") and "cells" in d and d["cells"].shape[0] == self._cells.shape[0]:
             self._cells[...] = d["cells"].numpy()

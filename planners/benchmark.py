@@ -1,13 +1,16 @@
-"""Speed benchmark of the RL planners (``python -m planners.benchmark``).
+"""Speed benchmark of the RL planners (``python -m planners.benchmark``, ``python -m rp2b bench --suite rl``).
 
-Runs MODE, QSMODE and DQSMODE once each with the same seed on each map
-(default M37 and M50, full budget) and prints the wall time, the share of it
-spent scoring paths (full-path evaluations through ``problem.evaluate`` plus
-RL reward queries through ``problem.segment_costs``), the RL share, and the
-ratios QSMODE / MODE (target <= 2) and DQSMODE / MODE (target <= 4).
-``--budget-scale 0.05`` gives a quick run. Timings on a shared machine are
-noisy; the ratios are measured within one process, one run after another.
-A short warm-up run compiles the numba kernels first.
+Runs MODE, QSMODE and DQSMODE (``--planners`` for others, e.g. the literal
+variants) once each with the same seed on each map (default M37 and M50,
+``--all-maps`` for all 50, full budget) and prints the wall time, the share
+of it spent scoring paths (full-path evaluations through ``problem.evaluate``
+plus RL reward queries through ``problem.segment_costs``), the RL share, the
+rollout's goal share and the ratio to MODE. With several maps a last block
+sums the wall times over the maps: the targets are QSMODE / MODE <= 2 and
+DQSMODE / MODE <= 3 over all 50 maps. ``--budget-scale 0.05`` gives a quick
+run. Timings on a shared machine are noisy; the ratios are measured within
+one process, one run after another. A short warm-up run compiles the numba
+kernels first.
 """
 from __future__ import annotations
 
@@ -19,7 +22,8 @@ import time
 import numpy as np
 
 PLANNERS = ("MODE", "QSMODE", "DQSMODE")
-TARGETS = {"QSMODE": 2.0, "DQSMODE": 4.0}
+#: wall time / MODE's, summed over all 50 maps at the full budget
+TARGETS = {"QSMODE": 2.0, "DQSMODE": 3.0}
 
 
 class _Timed:
@@ -62,12 +66,19 @@ def timed_run(planner: str, map_id: str, seed: int, budget_scale: float) -> dict
     return {"planner": planner, "map": map_id, "wall": wall, "fes": problem.fes,
             "cost": float(problem.best_cost), "score_s": score.seconds, "reward_s": seg.seconds,
             "rl_s": float(algo.info.get("rl_time", 0.0)), "iterations": algo.iterations,
-            "gradient_steps": algo.info.get("gradient_steps")}
+            "gradient_steps": algo.info.get("gradient_steps"),
+            "goal_share": _goal_share(algo)}
+
+
+def _goal_share(algo):
+    return algo.info.get("rl_goal_share")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m planners.benchmark", description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="*", default=["M37", "M50"])
+    ap.add_argument("--all-maps", action="store_true", help="all 50 maps (and their sums)")
+    ap.add_argument("--planners", nargs="*", default=list(PLANNERS), help="MODE comes first in any case")
     ap.add_argument("--budget-scale", type=float, default=1.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--json", default=None, help="also write the measurements to this file")
@@ -75,29 +86,37 @@ def main(argv=None) -> int:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import torch
     torch.set_num_threads(1)
-    for p in PLANNERS:  # compile numba kernels, warm torch
+    from rp2b.maps import builtin_maps
+    maps = list(builtin_maps()) if a.all_maps else a.maps
+    planners = ["MODE"] + [p for p in a.planners if p != "MODE"]
+    for p in planners:  # compile numba kernels, warm torch
         timed_run(p, "M22", 0, 0.01)
     rows = []
-    print(f"{'map':5s} {'planner':8s} {'wall s':>8s} {'FEs':>8s} {'cost':>9s} {'scoring':>8s} "
-          f"{'reward q.':>9s} {'RL part':>8s} {'ratio':>6s} {'target':>6s}")
-    ok = True
-    for mid in a.maps:
+    print(f"{'map':5s} {'planner':16s} {'wall s':>8s} {'FEs':>8s} {'cost':>9s} {'scoring':>8s} "
+          f"{'reward q.':>9s} {'RL part':>8s} {'goal':>6s} {'ratio':>6s}")
+    for mid in maps:
         base = None
-        for p in PLANNERS:
+        for p in planners:
             r = timed_run(p, mid, a.seed, a.budget_scale)
             rows.append(r)
             if p == "MODE":
                 base = r["wall"]
-            ratio = r["wall"] / base
-            r["ratio"] = ratio
-            tgt = TARGETS.get(p)
-            if tgt is not None and ratio > tgt:
-                ok = False
-            print(f"{mid:5s} {p:8s} {r['wall']:8.2f} {r['fes']:8d} {r['cost']:9.4f} "
+            r["ratio"] = r["wall"] / base
+            g = r["goal_share"]
+            print(f"{mid:5s} {p:16s} {r['wall']:8.2f} {r['fes']:8d} {r['cost']:9.4f} "
                   f"{(r['score_s'] + r['reward_s']) / r['wall']:8.1%} {r['reward_s'] / r['wall']:9.1%} "
-                  f"{r['rl_s'] / r['wall']:8.1%} {ratio:6.2f} {'' if tgt is None else f'<= {tgt:g}':>6s}",
+                  f"{r['rl_s'] / r['wall']:8.1%} {'' if g is None else f'{g:.0%}':>6s} {r['ratio']:6.2f}",
                   flush=True)
-    print("all ratios within target" if ok else "some ratio above its target")
+    ok = True
+    if len(maps) > 1:
+        print(f"\nsummed over {len(maps)} maps (budget scale {a.budget_scale:g}, seed {a.seed}):")
+        total = {p: sum(r["wall"] for r in rows if r["planner"] == p) for p in planners}
+        for p in planners:
+            tgt = TARGETS.get(p)
+            ratio = total[p] / total["MODE"]
+            ok &= tgt is None or ratio <= tgt
+            print(f"  {p:16s} {total[p]:9.2f} s   / MODE {ratio:5.2f}   {'' if tgt is None else f'target <= {tgt:g}'}")
+        print("all summed ratios within target" if ok else "some summed ratio above its target")
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(rows, fh, indent=1)

@@ -221,7 +221,7 @@ def encode_point(x0, x1, n_freq, out):  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
-                       max_steps, n_freq, cell_input, fresh, seen, stamp):  # pragma: no cover - compiled
+                       max_steps, n_freq, cell_input, fresh, seen, stamp, known, q_untried):  # pragma: no cover
     """Algorithm 3 on a two-hidden-layer ReLU network, evaluated at the visited cells.
 
     Input: with ``cell_input`` the cell itself (one-hot: the first layer is the row
@@ -229,10 +229,13 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
     cell centre scaled to [-1, 1] with ``n_freq`` Fourier frequencies
     (:func:`encode_point`; 0 = the plain (x, y) input) and W1 of shape (NH1, inputs).
     With ``fresh`` the rollout never re-enters a cell (:func:`greedy_rollout_fresh`);
-    otherwise a refused move keeps the state (:func:`greedy_rollout`). Same return contract.
+    otherwise a refused move keeps the state (:func:`greedy_rollout`). ``known`` (ny * nx, n_a),
+    if it has rows, marks the actions taken from each cell in training: the others are valued
+    ``q_untried`` (the pessimistic start) instead of the network's output. Same return contract.
     """
     na = W3.shape[0]
     nx = blocked.shape[1]
+    use_known = known.shape[0] > 0
     nh1 = b1.shape[0]
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
@@ -267,6 +270,11 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
             for i in range(W3.shape[1]):
                 v += h2[i] * float(W3[b, i])
             q[b] = v
+        if use_known:
+            row = cy * nx + cx
+            for b in range(na):
+                if not known[row, b]:
+                    q[b] = q_untried
         if fresh:
             b = _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp)
             if b < 0:

@@ -50,7 +50,7 @@ DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value
                "dqn_untried_target": False, "dqn_target": "td", "replay_memory": 1000, "batch_size": 32,
                "learning_rate": 1e-3}
 #: The network of the learning configuration (chosen from the measurement in docs/study_rl.md).
-DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 0.0,
+DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 100.0,
                 "dqn_untried_target": True, "dqn_target": "chain_return", "replay_memory": 20000,
                 "batch_size": 128, "learning_rate": 3e-3}
 
@@ -269,7 +269,6 @@ class DQSMODE(QSMODE):
     choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return")}
 
     def _make_agent(self, rng: np.random.Generator):
-        from ._dqn import DQNAgent
         s = self.settings
         scale = float(s["dqn_value_scale"])
         if scale <= 0:   # automatic: the size of the pessimistic start, so targets lie in about [-1, 0]
@@ -277,6 +276,11 @@ class DQSMODE(QSMODE):
         hidden = tuple(int(h) for h in s["dqn_hidden"]) or None
         if hidden is not None and (len(hidden) != 2 or min(hidden) < 1):
             raise ValueError(f"dqn_hidden must be [] (the paper's NH1, NH2) or two positive sizes, got {hidden}")
+        if s["dqn_input"] == "cell":
+            from ._cell_dqn import CellDQN
+            return CellDQN(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
+                           s["learning_rate"], hidden or (32, 32), scale, self._q0(), bool(s["dqn_untried_target"]))
+        from ._dqn import DQNAgent
         return DQNAgent(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
                         s["learning_rate"], hidden=hidden, encoding=s["dqn_input"], fourier=int(s["dqn_fourier"]),
                         value_scale=scale,
@@ -292,8 +296,19 @@ class DQSMODE(QSMODE):
                                             self.settings["rollout_rule"] == "no_revisit")
 
     def _learn_chains(self, ids: np.ndarray) -> int:
+        """Mode 2 in cells mode: the chains of the population's individuals not stored before go
+        into the replay memory (each candidate's chain once), then the training steps."""
         returns = self.settings["dqn_target"] == "chain_return"
-        tr = self.chains.transitions(ids, returns=returns)
+        if not hasattr(self, "_stored"):
+            self._stored = np.zeros(0, bool)
+        top = int(ids.max()) + 1
+        if top > len(self._stored):
+            grown = np.zeros(max(2 * len(self._stored), top), bool)
+            grown[:len(self._stored)] = self._stored
+            self._stored = grown
+        new = ids[~self._stored[ids]]
+        self._stored[new] = True
+        tr = self.chains.transitions(new, returns=returns)
         self.agent.remember(*tr[:5], returns=tr[5] if returns else None)
         self._train()
         return len(tr[1])

@@ -164,3 +164,66 @@ def test_pessimistic_start():
     assert np.all(q.Q == -1000.0 / (1 - 0.9)) and q.Q[0, 0, 0] == pytest.approx(-10000.0)
     assert get_planner("QSMODE")()._q0() == pytest.approx(-10000.0)
     assert get_planner("QSMODE-literal")()._q0() == 0.0
+
+
+def test_cell_network_training_step_equals_torch():
+    """One compiled training step of the cell-input Q-network (forward, loss with untried-action
+    targets, gradients, Adam on the dense layers, SparseAdam on the cell table) against torch."""
+    import torch
+    from planners._cell_dqn import train_kernel
+    rng = np.random.default_rng(4)
+    nc, h1, h2, na, B = 50, 6, 5, 8, 12
+    P = [rng.standard_normal((nc, h1)), rng.standard_normal(h1) * 0.1, rng.standard_normal((h2, h1)) * 0.4,
+         rng.standard_normal(h2) * 0.1, rng.standard_normal((na, h2)) * 0.4, rng.standard_normal(na) * 0.1]
+    Tn = [p + 0.01 * rng.standard_normal(p.shape) for p in P]
+    rows = rng.integers(0, nc, B)
+    rows[3] = rows[0]                                   # a repeated cell
+    a = rng.integers(0, na, B)
+    r = rng.standard_normal(B)
+    rows2 = rng.integers(0, nc, B)
+    done = rng.random(B) < 0.2
+    G = np.where(rng.random(B) < 0.5, rng.standard_normal(B) * 5, np.nan)
+    untried = rng.random((B, na)) < 0.4
+    q0s, gamma, scale, lr = -1.0, 0.9, 10.0, 0.01
+    # torch reference, float64
+    tp = [torch.tensor(p, requires_grad=True) for p in P]
+    tt = [torch.tensor(p) for p in Tn]
+
+    def fwd(w, idx):
+        h = torch.relu(w[0][idx] + w[1])
+        h = torch.relu(h @ w[2].T + w[3])
+        return h @ w[4].T + w[5]
+    with torch.no_grad():
+        fut = fwd(tt, torch.tensor(rows2)).max(dim=1).values * torch.tensor(~done)
+        y = torch.where(torch.tensor(np.isfinite(G)), torch.tensor(np.nan_to_num(G) / scale),
+                        torch.tensor(r) / scale + gamma * fut)
+    q = fwd(tp, torch.tensor(rows))
+    qa = q.gather(1, torch.tensor(a)[:, None]).squeeze(1)
+    mask = torch.tensor(untried) & (torch.arange(na)[None, :] != torch.tensor(a)[:, None])
+    loss = (torch.sum((qa - y) ** 2) + torch.sum(torch.where(mask, (q - q0s) ** 2, torch.zeros_like(q)))) / B
+    loss.backward()
+    # torch's optimisers take a sparse gradient for the table, as an embedding with sparse=True gives
+    emb = torch.nn.Parameter(tp[0].detach().clone())
+    emb.grad = tp[0].grad.to_sparse()
+    dense = [torch.nn.Parameter(t.detach().clone()) for t in tp[1:]]
+    for d, t in zip(dense, tp[1:]):
+        d.grad = t.grad.clone()
+    torch.optim.SparseAdam([emb], lr=lr).step()
+    torch.optim.Adam(dense, lr=lr).step()
+    mine = [p.copy() for p in P]
+    M = [np.zeros_like(p) for p in P]
+    V = [np.zeros_like(p) for p in P]
+    got = train_kernel(tuple(mine), tuple(Tn), tuple(M), tuple(V), rows, a, r, rows2, done, G, untried, q0s, gamma,
+                       scale, lr, 1)
+    assert got == pytest.approx(float(loss.detach()), rel=1e-12)
+    for m_, ref in zip(mine, [emb] + dense):
+        assert np.allclose(m_, ref.detach().numpy(), rtol=1e-10, atol=1e-12)
+    assert not np.allclose(mine[0], P[0])              # the step moved the table's batch rows ...
+    untouched = np.setdiff1d(np.arange(nc), rows)
+    assert np.array_equal(mine[0][untouched], P[0][untouched])   # ... and only those
+
+
+def test_learning_dqsmode_rollout_reaches_the_goal_on_a_maze():
+    r = run("DQSMODE", "M45", 1, budget_scale=0.3)
+    assert r.status == "ok", r.error
+    assert r.info["rl_goal_share"] >= 0.8 and r.info["rl_accepted"] > 0

@@ -1,0 +1,310 @@
+"""DQSMODE's Q-network on the cell itself, trained by compiled kernels (the learning configuration).
+
+The network (``dqn_input = "cell"``): the input is the cell (one-hot over the
+ny * nx grid cells), so the first layer is a table E of NH1 pre-activations
+per cell (an embedding); then ReLU, NH1 -> NH2, ReLU, NH2 -> n_a, the shape of
+the paper's network (Fig. 7) with a per-cell first layer instead of (x, y).
+It predicts Q / ``value_scale``.
+
+Training (Algorithm 1 with two choices of the learning configuration,
+docs/qsmode.md): a replay memory of transitions (s, a, r, s', done, G) where
+G is the discounted return to the goal along the transition's cell chain
+(NaN when unknown, e.g. for Mode-1 moves); mini-batches drawn with the run's
+Generator without replacement; target y = G / scale where G is known, else
+r / scale + gamma * max_a' Q_target(s', a') (Eq. 20, no bootstrap on the
+terminal goal move); loss (Eq. 21) the squared error on the taken action plus
+the squared distance to q0 / scale of the outputs of actions never taken
+from the batch state (``untried_target``; the rollout then values those
+actions at q0 too, as a pessimistic table start does), summed and divided by
+the batch size; Adam (beta 0.9, 0.999, eps 1e-8) on the dense layers and sparse Adam
+(torch's ``SparseAdam``: moments of the batch's rows only) on E; the target
+network copied every N_freq steps. The forward pass, the gradients and both
+Adam updates are one numba kernel in float64: the same arithmetic as torch's
+autograd and optimizers, without the per-call overhead of a framework, which
+would exceed the rest of an iteration by an order of magnitude
+(``tests/test_rl_configurations.py`` compares a step with torch's).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["CellDQN", "train_kernel", "forward_cells"]
+
+BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
+
+
+@numba.njit(cache=True)
+def _forward(E, b1, W2, b2, W3, b3, row, h1, h2, q):  # pragma: no cover - compiled
+    for j in range(b1.size):
+        v = E[row, j] + b1[j]
+        h1[j] = v if v > 0.0 else 0.0
+    for j in range(b2.size):
+        v = b2[j]
+        for i in range(b1.size):
+            v += W2[j, i] * h1[i]
+        h2[j] = v if v > 0.0 else 0.0
+    for k in range(b3.size):
+        v = b3[k]
+        for i in range(b2.size):
+            v += W3[k, i] * h2[i]
+        q[k] = v
+
+
+@numba.njit(cache=True)
+def forward_cells(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
+    """Q / scale of the cells ``rows`` (flat indices iy * nx + ix), shape (n, n_a)."""
+    out = np.empty((rows.size, b3.size))
+    h1 = np.empty(b1.size)
+    h2 = np.empty(b2.size)
+    q = np.empty(b3.size)
+    for t in range(rows.size):
+        _forward(E, b1, W2, b2, W3, b3, rows[t], h1, h2, q)
+        out[t] = q
+    return out
+
+
+@numba.njit(cache=True)
+def _adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
+    """torch.optim.Adam's update of one flat parameter array (no weight decay, no amsgrad)."""
+    for i in range(p.size):
+        m[i] = BETA1 * m[i] + (1.0 - BETA1) * g[i]
+        v[i] = BETA2 * v[i] + (1.0 - BETA2) * g[i] * g[i]
+        denom = math.sqrt(v[i]) / math.sqrt(bc2) + EPS
+        p[i] -= (lr / bc1) * m[i] / denom
+
+
+@numba.njit(cache=True)
+def _sparse_adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
+    """torch.optim.SparseAdam's update of the rows that have a gradient (its eps placement)."""
+    step_size = lr * math.sqrt(bc2) / bc1
+    for i in range(p.size):
+        m[i] = m[i] + (g[i] - m[i]) * (1.0 - BETA1)
+        v[i] = v[i] + (g[i] * g[i] - v[i]) * (1.0 - BETA2)
+        p[i] -= step_size * m[i] / (math.sqrt(v[i]) + EPS)
+
+
+@numba.njit(cache=True)
+def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, scale, lr, step):
+    """One training step on a batch; returns the loss. ``P`` (E, b1, W2, b2, W3, b3) main network,
+    ``T`` the target network, ``M``, ``V`` Adam's moments (shaped like ``P``); ``untried`` (B, n_a)
+    marks the actions never taken from each batch state; ``step`` the 1-based step count."""  # pragma: no cover
+    E, b1, W2, b2, W3, b3 = P
+    TE, Tb1, TW2, Tb2, TW3, Tb3 = T
+    B = rows.size
+    H1, H2, A = b1.size, b2.size, b3.size
+    h1 = np.empty((B, H1))
+    h2 = np.empty((B, H2))
+    q = np.empty((B, A))
+    t1 = np.empty(H1)
+    t2 = np.empty(H2)
+    tq = np.empty(A)
+    y = np.empty(B)
+    for i in range(B):
+        _forward(E, b1, W2, b2, W3, b3, rows[i], h1[i], h2[i], q[i])
+        if G[i] == G[i]:
+            y[i] = G[i] / scale
+        else:
+            fut = 0.0
+            if not done[i]:
+                _forward(TE, Tb1, TW2, Tb2, TW3, Tb3, rows2[i], t1, t2, tq)
+                fut = tq[0]
+                for k in range(1, A):
+                    if tq[k] > fut:
+                        fut = tq[k]
+            y[i] = r[i] / scale + gamma * fut
+    # loss and its gradient with respect to the outputs
+    dq = np.zeros((B, A))
+    loss = 0.0
+    for i in range(B):
+        e = q[i, a[i]] - y[i]
+        loss += e * e
+        dq[i, a[i]] = 2.0 * e / B
+        for k in range(A):
+            if untried[i, k] and k != a[i]:
+                e2 = q[i, k] - q0s
+                loss += e2 * e2
+                dq[i, k] = 2.0 * e2 / B
+    loss /= B
+    # backward
+    gW3 = np.zeros((A, H2))
+    gb3 = np.zeros(A)
+    gW2 = np.zeros((H2, H1))
+    gb2 = np.zeros(H2)
+    gb1 = np.zeros(H1)
+    # the batch's distinct rows of E and their gradients
+    order = np.argsort(rows, kind="mergesort")
+    uniq = np.empty(B, np.int64)
+    slot = np.empty(B, np.int64)
+    nu = 0
+    for jj in range(B):
+        i = order[jj]
+        if nu == 0 or uniq[nu - 1] != rows[i]:
+            uniq[nu] = rows[i]
+            nu += 1
+        slot[i] = nu - 1
+    gE = np.zeros((nu, H1))
+    dh2 = np.empty(H2)
+    dh1 = np.empty(H1)
+    for i in range(B):
+        for k in range(A):
+            g = dq[i, k]
+            gb3[k] += g
+            for j in range(H2):
+                gW3[k, j] += g * h2[i, j]
+        for j in range(H2):
+            s = 0.0
+            for k in range(A):
+                s += W3[k, j] * dq[i, k]
+            dh2[j] = s if h2[i, j] > 0.0 else 0.0
+            gb2[j] += dh2[j]
+            for l in range(H1):
+                gW2[j, l] += dh2[j] * h1[i, l]
+        for l in range(H1):
+            s = 0.0
+            for j in range(H2):
+                s += W2[j, l] * dh2[j]
+            dh1[l] = s if h1[i, l] > 0.0 else 0.0
+            gb1[l] += dh1[l]
+            gE[slot[i], l] += dh1[l]
+    bc1 = 1.0 - BETA1 ** step
+    bc2 = 1.0 - BETA2 ** step
+    mE, mb1, mW2, mb2, mW3, mb3 = M
+    vE, vb1, vW2, vb2, vW3, vb3 = V
+    _adam(b1, gb1, mb1, vb1, lr, bc1, bc2)
+    _adam(W2.reshape(-1), gW2.reshape(-1), mW2.reshape(-1), vW2.reshape(-1), lr, bc1, bc2)
+    _adam(b2, gb2, mb2, vb2, lr, bc1, bc2)
+    _adam(W3.reshape(-1), gW3.reshape(-1), mW3.reshape(-1), vW3.reshape(-1), lr, bc1, bc2)
+    _adam(b3, gb3, mb3, vb3, lr, bc1, bc2)
+    # sparse Adam: the rows in the batch only
+    for u in range(nu):
+        _sparse_adam(E[uniq[u]], gE[u], mE[uniq[u]], vE[uniq[u]], lr, bc1, bc2)
+    return loss
+
+
+class CellDQN:
+    """Main and target networks, replay memory and training of the cell-input Q-network
+    (the interface of :class:`planners._dqn.DQNAgent`)."""
+
+    def __init__(self, world, rng: np.random.Generator, gamma: float, memory: int, batch: int, n_freq: int,
+                 lr: float, hidden: tuple[int, int], value_scale: float, q0: float, untried_target: bool):
+        self.world = world
+        self.gamma, self.batch, self.n_freq, self.lr = float(gamma), int(batch), int(n_freq), float(lr)
+        self.value_scale = float(value_scale)
+        self.q0s = float(q0) / self.value_scale
+        self.untried_target = bool(untried_target)
+        self.hidden = (int(hidden[0]), int(hidden[1]))
+        self.encoding = "cell"
+        h1, h2 = self.hidden
+        na, nc = world.n_actions, world.ny * world.nx
+        # torch's default initialisations: N(0, 1) embedding, U(+-1/sqrt(fan_in)) linear layers
+        u2, u3 = 1.0 / math.sqrt(h1), 1.0 / math.sqrt(h2)
+        self.P = [rng.standard_normal((nc, h1)), np.zeros(h1), rng.uniform(-u2, u2, (h2, h1)),
+                  rng.uniform(-u2, u2, h2), rng.uniform(-u3, u3, (na, h2)), rng.uniform(-u3, u3, na)]
+        if q0 != 0.0:
+            self.P[5][:] = self.q0s            # the pessimistic start
+        self.T = [p.copy() for p in self.P]
+        self.M = [np.zeros_like(p) for p in self.P]
+        self.V = [np.zeros_like(p) for p in self.P]
+        cap = int(memory)
+        self.capacity, self.size, self.pos = cap, 0, 0
+        self.S = np.zeros(cap, np.int64)
+        self.A = np.zeros(cap, np.int64)
+        self.R = np.zeros(cap)
+        self.S2 = np.zeros(cap, np.int64)
+        self.D = np.zeros(cap, np.bool_)
+        self.G = np.full(cap, np.nan)
+        self.experienced = np.zeros((nc, na), np.bool_)
+        self._no_known = np.zeros((0, na), np.bool_)
+        self.train_steps = 0
+        self.syncs = 0
+        self.last_loss = float("nan")
+
+    def _rows(self, cells) -> np.ndarray:
+        c = np.asarray(cells, np.int64).reshape(-1, 2)
+        return c[:, 1] * self.world.nx + c[:, 0]
+
+    def remember(self, s, a, r, s2, done, returns=None) -> None:
+        n = len(a)
+        if n == 0:
+            return
+        rows, rows2 = self._rows(s), self._rows(s2)
+        a = np.asarray(a, np.int64)
+        self.experienced[rows, a] = True
+        k = min(n, self.capacity)
+        pos = (self.pos + np.arange(k)) % self.capacity
+        self.S[pos], self.A[pos], self.R[pos] = rows[-k:], a[-k:], np.asarray(r, float)[-k:]
+        self.S2[pos], self.D[pos] = rows2[-k:], np.asarray(done, bool)[-k:]
+        self.G[pos] = np.nan if returns is None else np.asarray(returns, float)[-k:]
+        self.pos = int((self.pos + k) % self.capacity)
+        self.size = min(self.size + k, self.capacity)
+
+    def train(self, rng: np.random.Generator, n_steps: int) -> None:
+        if self.size == 0:
+            return
+        for _ in range(int(n_steps)):
+            idx = rng.choice(self.size, size=min(self.batch, self.size), replace=False)
+            rows = self.S[idx]
+            untried = ~self.experienced[rows] if self.untried_target else np.zeros((len(idx), self.world.n_actions),
+                                                                                   np.bool_)
+            self.train_steps += 1
+            self.last_loss = float(train_kernel(tuple(self.P), tuple(self.T), tuple(self.M), tuple(self.V), rows,
+                                                self.A[idx], self.R[idx], self.S2[idx], self.D[idx], self.G[idx],
+                                                untried, self.q0s, self.gamma, self.value_scale, self.lr,
+                                                self.train_steps))
+            if self.train_steps % self.n_freq == 0:
+                for t, p in zip(self.T, self.P):
+                    t[...] = p
+                self.syncs += 1
+
+    def rollout_waypoints(self, nd: int, c2_max: int, blocked=None, fresh: bool = False):
+        from .qlearning import greedy_rollout_net
+        w = self.world
+        E, b1, W2, b2, W3, b3 = self.P
+        seen, stamp = w.fresh_stamp()
+        out, n, ok = greedy_rollout_net(E, b1, W2, b2, W3, b3, np.zeros(2), np.ones(2), w.origin, w.res,
+                                        w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
+                                        int(c2_max), 0, True, bool(fresh), seen, stamp,
+                                        self.experienced if self.untried_target else self._no_known, self.q0s)
+        return w.waypoints_of(out, n, ok, nd)
+
+    def table(self) -> np.ndarray:
+        w = self.world
+        q = forward_cells(*self.P, np.arange(w.ny * w.nx, dtype=np.int64)) * self.value_scale
+        return q.reshape(w.ny, w.nx, w.n_actions)
+
+    # warm start ---------------------------------------------------------------
+    _ARRAYS = ("S", "A", "R", "S2", "D", "G", "experienced")
+
+    def save(self, path: str) -> None:
+        w = self.world
+        d = {"kind": np.array("cell_qnetwork"), "n_actions": np.array(w.n_actions), "hidden": np.array(self.hidden),
+             "map_id": np.array(w.map.id), "value_scale": np.array(self.value_scale),
+             "train_steps": np.array(self.train_steps), "size": np.array(self.size), "pos": np.array(self.pos)}
+        for name, group in (("P", self.P), ("T", self.T), ("M", self.M), ("V", self.V)):
+            for i, x in enumerate(group):
+                d[f"{name}{i}"] = x
+        for k in self._ARRAYS:
+            d[k] = getattr(self, k)
+        with open(path, "wb") as fh:  # keep the exact file name (no added .npz)
+            np.savez_compressed(fh, **d)
+
+    def load(self, path: str) -> None:
+        d = np.load(path, allow_pickle=False)
+        if str(d["kind"]) != "cell_qnetwork":
+            raise ValueError(f"{path}: not a DQSMODE cell Q-network file (dqn_input = 'cell')")
+        if int(d["n_actions"]) != self.world.n_actions or tuple(int(h) for h in d["hidden"]) != self.hidden:
+            raise ValueError(f"{path}: network ({int(d['n_actions'])} actions, hidden {list(d['hidden'])}) does not "
+                             f"match this run ({self.world.n_actions} actions, hidden {list(self.hidden)})")
+        if d["P0"].shape != self.P[0].shape:
+            raise ValueError(f"{path}: grid of {d['P0'].shape[0]} cells, this map has {self.P[0].shape[0]}")
+        if d["S"].shape[0] != self.capacity:
+            raise ValueError(f"{path}: replay memory capacity {d['S'].shape[0]} != {self.capacity}")
+        for name, group in (("P", self.P), ("T", self.T), ("M", self.M), ("V", self.V)):
+            for i, x in enumerate(group):
+                x[...] = d[f"{name}{i}"]
+        for k in self._ARRAYS:
+            getattr(self, k)[...] = d[k]
+        self.train_steps, self.size, self.pos = int(d["train_steps"]), int(d["size"]), int(d["pos"])
