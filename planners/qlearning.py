@@ -488,6 +488,25 @@ def valid_transitions(T):  # pragma: no cover - compiled
     return s, a, r, s2, done
 
 
+@numba.njit(cache=True)
+def _interp_cells(cells, n, origin, res, u):  # pragma: no cover - compiled
+    """Centres of cells[:n] interpolated at the visit positions u (np.interp's arithmetic on the
+    grid 0..n-1: slope (p[j+1] - p[j]) / 1, value slope * (u - j) + p[j], the last point exact)."""
+    out = np.empty((u.size, 2))
+    for i in range(u.size):
+        x = u[i]
+        if x >= n - 1:
+            for c in range(2):
+                out[i, c] = origin[c] + cells[n - 1, c] * res
+            continue
+        j = int(np.floor(x))
+        for c in range(2):
+            p0 = origin[c] + cells[j, c] * res
+            p1 = origin[c] + cells[j + 1, c] * res
+            out[i, c] = (p1 - p0) / 1.0 * (x - j) + p0
+    return out
+
+
 def resample_cells(points: np.ndarray, nd: int, fallback: np.ndarray) -> np.ndarray:
     """nd waypoints by linear interpolation along the visit order of ``points`` (K, 2)."""
     K = len(points)
@@ -637,10 +656,14 @@ class GridWorld:
         return self._seen, self._stamp
 
     def waypoints_of(self, out: np.ndarray, n: int, ok: bool, nd: int) -> tuple[np.ndarray | None, int]:
+        """nd waypoints resampled from the n visited cells (:func:`resample_cells`, compiled)."""
         if not ok:
             return None, n
-        pts = self.centers(out[:n])
-        return resample_cells(pts, nd, self.map.straight_line(nd)), n
+        if n == 0:
+            return self.map.straight_line(nd), n
+        if n == 1:
+            return np.repeat(self.centers(out[:1]), nd, axis=0), n
+        return _interp_cells(out, n, self.origin, self.res, np.linspace(0.0, n - 1, nd)), n
 
 
 class QTable:

@@ -36,6 +36,8 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 MAIN = ["MODE", "QSMODE-literal", "QSMODE", "DQSMODE-literal", "DQSMODE"]
 ABLATION_MAPS = ["M3", "M8", "M14", "M16", "M22", "M24", "M30", "M37", "M40", "M45", "M49", "M50"]
+#: Everything after this line of the output file is the hand-written reading, kept when regenerating.
+FINDINGS = "<!-- findings: written by hand, kept by scripts/study_rl.py -->"
 WARM_MAPS = ["M3", "M8", "M16", "M22", "M30", "M45", "M49"]
 
 
@@ -186,6 +188,10 @@ def main(argv=None) -> int:
         return 1
     text = report(df, a)
     if a.out:
+        # the hand-written reading of the numbers, below the marker, is kept across regenerations
+        prev = Path(a.out).read_text() if Path(a.out).exists() else ""
+        if FINDINGS in prev:
+            text += "\n" + prev[prev.index(FINDINGS):]
         Path(a.out).write_text(text)
     print(text)
     return 0

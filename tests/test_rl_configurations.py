@@ -227,3 +227,16 @@ def test_learning_dqsmode_rollout_reaches_the_goal_on_a_maze():
     r = run("DQSMODE", "M45", 1, budget_scale=0.3)
     assert r.status == "ok", r.error
     assert r.info["rl_goal_share"] >= 0.8 and r.info["rl_accepted"] > 0
+
+
+def test_compiled_resampling_equals_numpy():
+    from planners.qlearning import resample_cells
+    m = get_map("M22")
+    w = GridWorld(m, 0.15, 8, 1000.0, -200.0, -1000.0)
+    rng = np.random.default_rng(1)
+    for n in (0, 1, 2, 3, 17, 250):
+        cells = rng.integers(0, 134, size=(max(n, 1), 2))
+        for nd in (1, 4, 14):
+            got, _ = w.waypoints_of(cells, n, True, nd)
+            ref = resample_cells(w.centers(cells[:n]), nd, m.straight_line(nd))
+            assert np.array_equal(got, ref)
