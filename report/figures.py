@@ -482,6 +482,8 @@ def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cf
 
     main = main_runs(runs)
     all_maps = map_order(main["map"]) if maps is None else list(maps)
+    rl = manifest.get("rl_configuration") or {}
+    rl_note = (" RL part: " + ", ".join(f"{k} {v}" for k, v in rl.items()) + " configuration.") if rl else ""
     planners = sorted(main["planner"].unique())
     done(map_gallery(all_maps, od / "map_gallery.png"),
          "The maps (obstacles blue, start yellow circle, goal green square).")
@@ -499,13 +501,14 @@ def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cf
         for i, m in enumerate(all_maps, 1):
             done(violin(main, m, algs, od / f"violin_{safe(name)}_{safe(m)}.png", exclude=ex),
                  f"{m}: cost of every run of the {name} suite; black line mean, red dashed median"
-                 + (f"; left out: {', '.join(ex)}" if ex else "") + ".")
+                 + (f"; left out: {', '.join(ex)}" if ex else "") + "." + rl_note)
             if top:
                 done(convergence(main, m, top, od / f"convergence_{safe(name)}_{safe(m)}.png"),
                      f"{m}: median best-so-far cost against evaluations (log-log), top {len(top)} of the "
-                     f"{name} suite by Friedman rank among those with traces.")
+                     f"{name} suite by Friedman rank among those with traces." + rl_note)
             done(paths(main, m, algs, od / f"paths_{safe(name)}_{safe(m)}.png"),
-                 f"{m}: the median-cost path of each algorithm of the {name} suite (cost in the legend).")
+                 f"{m}: the median-cost path of each algorithm of the {name} suite (cost in the legend)."
+                 + rl_note)
             if i % 10 == 0 or i == len(all_maps):
                 log(f"figures: suite {name}: {i}/{len(all_maps)} maps")
         cp = sd / f"{name}_wilcoxon_categories.csv"

@@ -66,26 +66,6 @@ def _tau_text(ag: dict, col: str) -> str:
     return f"{col}: Kendall's tau = {r['tau']:.3f} (p = {r['pvalue']:.3g}, {r['n']} algorithms)"
 
 
-def _rl_configuration_note(runs: pd.DataFrame) -> str:
-    """Which RL configuration produced the QSMODE/DQSMODE rows of the tables (from the records' settings)."""
-    from planners.qsmode import RL_LEARNING, RL_LITERAL
-    main = main_runs(runs)
-    out = []
-    for p in ("QSMODE", "DQSMODE"):
-        g = main[main["planner"] == p]
-        if not len(g) or "settings" not in g.columns:
-            continue
-        try:
-            s = json.loads(g["settings"].iloc[0])
-        except (TypeError, ValueError):
-            continue
-        rl = {k: s.get(k) for k in RL_LITERAL}
-        name = ("the learning configuration" if rl == RL_LEARNING else
-                "the paper-literal configuration" if rl == RL_LITERAL else "a custom configuration")
-        out.append(f"{p}: {name} ({', '.join(f'{k} = {v}' for k, v in rl.items())})")
-    return "; ".join(out)
-
-
 def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
     body = []
     if (sd / "rl_study.csv").exists():
@@ -142,9 +122,12 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
     if manifest.get("notes"):
         ov.append("<ul class='notes'>" + "".join(f"<li>{_esc(n)}</li>" for n in manifest["notes"]) + "</ul>")
     ov.append(f"<p class='note'>Published values: {_esc(CITATION)}.</p>")
-    rl_note = _rl_configuration_note(runs)
-    if rl_note:
-        ov.append(f"<p>RL part of the tables' QSMODE and DQSMODE: {_esc(rl_note)}.</p>")
+    rl_conf = manifest.get("rl_configuration") or {}
+    if rl_conf:
+        ov.append("<p>RL part of QSMODE and DQSMODE in every table and figure of the main study: "
+                  + ", ".join(f"{_esc(k)} the {_esc(v)} configuration" for k, v in rl_conf.items())
+                  + " (docs/qsmode.md; the literal reading is QSMODE-literal / DQSMODE-literal, compared in "
+                    "'What the RL part adds').</p>")
     ov.append(img("map_gallery.png"))
     section("overview", "Overview", "".join(ov))
 

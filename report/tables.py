@@ -8,7 +8,7 @@ decimals, p-values with 3 significant digits, the sign test as +a/=b/-c).
 Tables: ``<suite>_table`` (paper Tables 2 and 4), ``table3`` (success rate
 and best waypoints), ``<suite>_descriptive`` (best, worst, mean, median, std
 per map and algorithm; paper Tables S3, S6), ``<suite>_wilcoxon_categories``,
-``<suite>_posthoc``, ``sensitivity``, ``page``, ``warm_start``.
+``<suite>_posthoc``, ``sensitivity``, ``page``, ``warm_start``, ``rl_study``, ``rl_warm_cold``.
 """
 from __future__ import annotations
 
@@ -134,6 +134,8 @@ def build_tables(stats_dir: str | Path, out: str | Path, log=print) -> list[str]
     manifest = json.loads((sd / "manifest.json").read_text())
     files: list[str] = []
     desc = pd.read_csv(sd / "descriptive.csv") if (sd / "descriptive.csv").exists() else None
+    rl = manifest.get("rl_configuration") or {}
+    rl_note = ("; RL part: " + ", ".join(f"{k} {v}" for k, v in rl.items()) + " configuration") if rl else ""
     for name, info in manifest.get("suites", {}).items():
         if not info.get("computed"):
             continue
@@ -141,7 +143,7 @@ def build_tables(stats_dir: str | Path, out: str | Path, log=print) -> list[str]
         cap = {"table2": "Table 2", "table4": "Table 4"}.get(info.get("paper_table") or "", name)
         files += write_table(suite_table(summ), od, f"{name}_table",
                              f"{cap}: Friedman, SNE-SR and Wilcoxon (reference {info.get('reference')}) "
-                             f"over {info.get('n_maps')} maps")
+                             f"over {info.get('n_maps')} maps{rl_note}")
         if desc is not None:
             files += write_table(descriptive_table(desc, info["algorithms"]), od, f"{name}_descriptive",
                                  f"Per-map cost statistics over the runs ({name})")
@@ -160,7 +162,8 @@ def build_tables(stats_dir: str | Path, out: str | Path, log=print) -> list[str]
         log(f"tables: suite {name}")
     if (sd / "table3.csv").exists():
         files += write_table(pd.read_csv(sd / "table3.csv"), od, "table3",
-                             "Table 3: success rate (%) and best number of waypoints (start and goal included)")
+                             "Table 3: success rate (%) and best number of waypoints (start and goal included)"
+                             + rl_note)
         log("tables: table3")
     if (sd / "sensitivity.csv").exists():
         files += write_table(pd.read_csv(sd / "sensitivity.csv"), od, "sensitivity",
@@ -176,5 +179,13 @@ def build_tables(stats_dir: str | Path, out: str | Path, log=print) -> list[str]
         if len(ws):
             files += write_table(ws, od, "warm_start", "Warm against cold start: Wilcoxon on per-map mean costs "
                                                        "(+ = warm better)")
+    if (sd / "rl_study.csv").exists():
+        files += write_table(pd.read_csv(sd / "rl_study.csv"), od, "rl_study",
+                             "What the RL part adds: rollout goal share, accepted RL paths, final cost and "
+                             "convergence against the reference, on common seeds")
+    if (sd / "rl_warm_cold.csv").exists():
+        wc = pd.read_csv(sd / "rl_warm_cold.csv")
+        if len(wc):
+            files += write_table(wc, od, "rl_warm_cold", "Warm against cold start at 1, 5 and 10 % of the budget")
     log(f"tables: {len(files)} files in {od}")
     return files

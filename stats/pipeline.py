@@ -29,7 +29,7 @@ import pandas as pd
 from .descriptive import describe, success_waypoints, success_waypoints_wide
 from .nonparametric import friedman, posthoc, wilcoxon_categories, wilcoxon_vs_reference
 from .ranking import sne_sr
-from .rl_study import rl_study, warm_cold
+from .rl_study import rl_configurations, rl_study, warm_cold
 from .studies import PAGE_FRACTIONS, page_convergence, sensitivity, warm_start
 from .suites import options as suite_options
 from .suites import resolve_names, suite_definitions
@@ -147,6 +147,7 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
     manifest["n_failed_runs"] = int((main["status"] != "ok").sum())
     manifest["n_unsuccessful_runs"] = int((~main["success"]).sum())
     manifest["planners"] = planners
+    manifest["rl_configuration"] = rl_configurations(runs)
     manifest["maps"] = list(map_categories(main).index) if len(main) else []
 
     if len(main):

@@ -34,7 +34,43 @@ from .nonparametric import wilcoxon_vs_reference
 from .studies import PAGE_FRACTIONS, page_convergence
 from .tidy import cost_matrix, map_order
 
-__all__ = ["RLStudyResult", "rl_study", "warm_cold", "holm", "WARM_FRACTIONS", "info_column"]
+__all__ = ["RLStudyResult", "rl_study", "warm_cold", "holm", "WARM_FRACTIONS", "info_column",
+           "rl_configurations", "RL_SETTING_KEYS"]
+
+#: The settings that make up an RL configuration (planners/qsmode.py: RL_LITERAL, RL_LEARNING).
+RL_SETTING_KEYS = ("mode2_transitions", "chain_paths", "q_init", "update_order", "rollout_rule", "reward_table")
+_LEARNING = {"mode2_transitions": "cells", "chain_paths": "collision_free", "q_init": "pessimistic",
+             "update_order": "backward", "rollout_rule": "no_revisit", "reward_table": True}
+_LITERAL = {"mode2_transitions": "waypoints", "q_init": "zero", "update_order": "forward", "rollout_rule": "stay",
+            "reward_table": False}
+
+
+def rl_configurations(runs: pd.DataFrame, planners=("QSMODE", "DQSMODE")) -> dict:
+    """Which RL configuration produced each planner's main-study runs, from the records' settings:
+    {planner: "learning" | "literal" | "custom: k=v, ..."}."""
+    out = {}
+    if "settings" not in runs.columns:
+        return out
+    d = runs[runs["study"] == "main"]
+    for p in planners:
+        g = d[d["planner"] == p]
+        if not len(g):
+            continue
+        try:
+            st = g["settings"].iloc[0]
+            st = json.loads(st) if isinstance(st, str) else dict(st)
+        except (TypeError, ValueError):
+            continue
+        rl = {k: st[k] for k in RL_SETTING_KEYS if k in st}
+        if not rl:
+            out[p] = "literal"          # records from before the setting existed
+        elif rl == _LEARNING:
+            out[p] = "learning"
+        elif all(rl.get(k) == v for k, v in _LITERAL.items()):
+            out[p] = "literal"
+        else:
+            out[p] = "custom: " + ", ".join(f"{k}={v}" for k, v in rl.items())
+    return out
 
 #: Budget fractions of the warm-against-cold comparison.
 WARM_FRACTIONS = (0.01, 0.05, 0.10)
