@@ -84,6 +84,12 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
             settings: dict | None = None, cost_options: dict | None = None, experiment: str = "",
             study: str = "main", variant: str = "", warm_start: bool = False,
             run_dir: str | Path, out: str | Path, log=sys.stderr) -> list[dict]:
+    from .registry import UnknownPlanner, canonical_name
+    try:
+        # an alias ("astar", "rrt_star", "de") runs, seeds and records as the registered name
+        planner = canonical_name(planner)
+    except UnknownPlanner:
+        pass  # every run becomes a failed record naming the error, as for any set-up error
     run_dir = Path(run_dir)
     settings = dict(settings or {})
     cost_options = dict(cost_options or {})

@@ -7,6 +7,7 @@ Commands:
   evaluate FILE|-         cost, length, violation of paths (JSON list in, JSON lines out)
   planners                every registered planner (name, family, kind, reference)
   run PLANNER MAP --seed N [--budget-scale F] [--set k=v ...] [--out R.json] [--plot P.png]
+                          (exit 0: ok; 1: the planner failed, record written; 2: bad input)
   run-job ...             one pipeline job: a planner on maps over several runs
   aggregate OUT JOB...    job outputs -> the tidy results table (Parquet)
   bench [--suite S]       speed benchmarks: cost (default), rl, metaheuristics, classical
@@ -140,17 +141,18 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_planners(args) -> int:
-    from .registry import IMPORT_ERRORS, REGISTRY, load_all
+    from .registry import IMPORT_ERRORS, REGISTRY, aliases, load_all
     load_all()
-    rows = [c.describe() for c in REGISTRY.values()]
+    rows = [{**c.describe(), "aliases": aliases(c.name)} for c in REGISTRY.values()]
     for mod, err in IMPORT_ERRORS.items():
         print(f"warning: {mod} failed to import: {err}", file=sys.stderr)
     if args.json:
         print(json.dumps(rows, indent=1))
         return 0
-    print(f"{'name':<10}{'family':<15}{'kind':<10}reference")
+    print(f"{'name':<10}{'aliases':<19}{'family':<15}{'kind':<10}reference")
     for r in rows:
-        print(f"{r['name']:<10}{r['family']:<15}{r['kind']:<10}{r['reference']}")
+        print(f"{r['name']:<10}{', '.join(r['aliases']):<19}{r['family']:<15}{r['kind']:<10}{r['reference']}")
+    print("(names are accepted in any case; A* and RRT* need quotes in a shell, their aliases do not)")
     return 0
 
 
@@ -225,6 +227,18 @@ def cmd_bench(args, rest) -> int:
 
 # ----------------------------------------------------------------------------- parser
 
+def _budget_scale(text: str) -> float:
+    """argparse type of --budget-scale: a finite number > 0."""
+    import math
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return v
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m rp2b", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -250,10 +264,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("planners", help="list the registered planners")
     sp.add_argument("--json", action="store_true")
     sp = sub.add_parser("run", help="run one planner once")
-    sp.add_argument("planner")
+    sp.add_argument("planner", help="a registered name in any case, or an alias (astar, rrt_star; see planners)")
     sp.add_argument("map")
     sp.add_argument("--seed", type=int, required=True)
-    sp.add_argument("--budget-scale", type=float, default=1.0)
+    sp.add_argument("--budget-scale", type=_budget_scale, default=1.0,
+                    help="fraction of the map's MaxFEs, a finite number > 0 (default 1)")
     sp.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a planner setting")
     sp.add_argument("--out", help="write the result record (JSON)")
     sp.add_argument("--plot", help="draw the path (PNG)")

@@ -96,6 +96,29 @@ def _names(value: Any, allowed: list[str], key: str) -> list[str]:
     return list(value)
 
 
+def _planner(value: Any, registered: list[str], key: str) -> Any:
+    """The registered name of a planner named in the config (any case, or an
+    ASCII alias such as astar); other values are returned unchanged for
+    :func:`_names` to report."""
+    from .registry import UnknownPlanner, canonical_name
+    if not isinstance(value, str):
+        return value
+    try:
+        name = canonical_name(value)
+    except UnknownPlanner as e:
+        if "ambiguous" in str(e):
+            raise ConfigError(f"config key '{key}': {e}") from None
+        return value
+    return name if name in registered else value
+
+
+def _planners(value: Any, registered: list[str], key: str) -> Any:
+    """:func:`_planner` over a list of names ('all' and non-lists unchanged)."""
+    if not isinstance(value, list):
+        return value
+    return [_planner(v, registered, key) for v in value]
+
+
 def _chunks(maps: list[str], size: int) -> list[tuple[str, list[str]]]:
     size = max(1, int(size))
     out = []
@@ -129,15 +152,18 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         pool = load_maps(Path(base_dir) / maps_file) if maps_file else builtin_maps()
     except MapError as e:
         raise ConfigError(f"config key 'maps_file': {e}") from None
-    planners = _names(config.get("planners", "all"), registered, "planners")
+    planners = _names(_planners(config.get("planners", "all"), registered, "planners"), registered, "planners")
     if config.get("planners", "all") == "all":
         planners = default_planners
-    excluded = _names(config.get("exclude_planners") or [], registered, "exclude_planners")
+    excluded = _names(_planners(config.get("exclude_planners") or [], registered, "exclude_planners"),
+                      registered, "exclude_planners")
     planners = [p for p in planners if p not in excluded]
     maps = _names(config.get("maps", "all"), list(pool), "maps")
     runs = int(config.get("runs", 1))
     per_job_cfg = config.get("maps_per_job", 1)
     if isinstance(per_job_cfg, dict):
+        per_job_cfg = {k if k == "default" or k in FAMILIES else _planner(k, registered, "maps_per_job"): v
+                       for k, v in per_job_cfg.items()}
         _names([k for k in per_job_cfg if k != "default" and k not in FAMILIES], registered, "maps_per_job")
         per_job = int(per_job_cfg.get("default", 1))
     else:
@@ -146,7 +172,12 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     def maps_per_job(planner: str) -> int:
         """Per planner name, else per family, else the default."""
         return int(per_job_cfg.get(planner, per_job_cfg.get(REGISTRY[planner].family, per_job)))
-    overrides = config.get("planner_settings") or {}
+    overrides = {}
+    for k, v in (config.get("planner_settings") or {}).items():
+        name = _planner(k, registered, "planner_settings")
+        if name in overrides:
+            raise ConfigError(f"config key 'planner_settings': {k!r} names {name}, which is already given")
+        overrides[name] = v
     _names(list(overrides), registered, "planner_settings")
     jobs: list[Job] = []
     for p in planners:
@@ -158,7 +189,7 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     studies = config.get("studies") or {}
     sens = studies.get("sensitivity") or {}
     if sens.get("enabled"):
-        p = sens.get("planner", "DQSMODE")
+        p = _planner(sens.get("planner", "DQSMODE"), registered, "studies.sensitivity.planner")
         _names([p], registered, "studies.sensitivity.planner")
         smaps = _names(sens.get("maps", "all"), list(pool), "studies.sensitivity.maps")
         base = dict(overrides.get(p) or {})
@@ -172,7 +203,7 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                                     f"0-{int(sens.get('runs', 8)) - 1}", s, variant=label))
     warm = studies.get("warm_start") or {}
     if warm.get("enabled"):
-        p = warm.get("planner", "DQSMODE")
+        p = _planner(warm.get("planner", "DQSMODE"), registered, "studies.warm_start.planner")
         _names([p], registered, "studies.warm_start.planner")
         wmaps = _names(warm.get("maps", "all"), list(pool), "studies.warm_start.maps")
         s = dict(overrides.get(p) or {})
@@ -183,9 +214,18 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
 
     suites = dict(config.get("suites") or {})
     for name, suite in suites.items():
-        if isinstance(suite, dict) and "algorithms" in suite:
+        if not isinstance(suite, dict):
+            continue
+        suite = suites[name] = dict(suite)
+        for k in ("reference", "a", "b", "planner"):  # single planner names of a suite
+            if k in suite:
+                suite[k] = _planner(suite[k], registered, f"suites.{name}.{k}")
+        if "algorithms" in suite:
+            suite["algorithms"] = _planners(suite["algorithms"], registered, f"suites.{name}.algorithms")
             _names(suite["algorithms"], registered, f"suites.{name}.algorithms")
-    report = config.get("report") or {}
+    report = dict(config.get("report") or {})
+    if isinstance(report.get("violin_exclude"), list):
+        report["violin_exclude"] = _planners(report["violin_exclude"], registered, "report.violin_exclude")
     suites.update({k: v for k, v in report.items()})
     return Experiment(name=str(config.get("experiment", "experiment")), planners=planners, maps=maps,
                       jobs=jobs, budget_scale=float(config.get("budget_scale", 1.0)),

@@ -10,19 +10,26 @@ plus any extra modules named in the ``RP2B_PLUGINS`` environment variable
 packages is found without editing any list. Modules whose name starts with
 an underscore are shared helpers and are not imported here (so heavy
 dependencies such as torch load only when a planner needs them).
+
+Names are forgiving: :func:`canonical_name` (used by :func:`get_planner`,
+the command line and the pipeline config) accepts a registered name in any
+case and the ASCII spellings of ``*`` (``astar``, ``a_star``, ``A-star`` for
+``A*``; ``rrtstar``, ``rrt_star`` for ``RRT*``), and returns the registered
+name, which is what records and tables carry.
 """
 from __future__ import annotations
 
 import importlib
 import os
 import pkgutil
+import re
 import warnings
 from typing import Iterable
 
 from .planner import Planner
 
 __all__ = ["IMPORT_ERRORS", "REGISTRY", "register", "register_variant", "get_planner", "planner_names",
-           "load_all", "UnknownPlanner", "PLANNER_PACKAGES"]
+           "load_all", "UnknownPlanner", "PLANNER_PACKAGES", "canonical_name", "name_key", "aliases"]
 
 REGISTRY: dict[str, type[Planner]] = {}
 
@@ -41,6 +48,10 @@ def register(cls: type[Planner]) -> type[Planner]:
         raise ValueError(f"{cls.__qualname__} has no name")
     if name in REGISTRY and REGISTRY[name] is not cls:
         raise ValueError(f"a planner named {name!r} is already registered ({REGISTRY[name].__module__})")
+    twins = [n for n, c in REGISTRY.items() if n != name and c is not cls and name_key(n) == name_key(name)]
+    if twins:
+        raise ValueError(f"a planner named {name!r} would share its spelling with the registered {twins[0]!r} "
+                         "(names are matched in any case, with * written as star)")
     REGISTRY[name] = cls
     return cls
 
@@ -92,12 +103,43 @@ def load_all(extra: Iterable[str] = ()) -> dict[str, type[Planner]]:
     return REGISTRY
 
 
-def get_planner(name: str) -> type[Planner]:
+def name_key(name: str) -> str:
+    """The form two spellings of one planner name share: lower case, ``*`` as
+    ``star``, without ``_``, ``-`` and spaces ("A*", "a_star", "ASTAR" -> "astar")."""
+    return re.sub(r"[\s_-]+", "", str(name).lower().replace("*", "star"))
+
+
+def aliases(name: str) -> list[str]:
+    """The ASCII spellings shown for a registered name that a shell needs quoted ("A*" -> astar, a_star)."""
+    if "*" not in name:
+        return []
+    low = name.lower()
+    return [low.replace("*", "star"), low.replace("*", "_star")]
+
+
+def canonical_name(name: str) -> str:
+    """The registered name that ``name`` stands for (exact, then any case or alias).
+
+    Raises :class:`UnknownPlanner` listing the registered names (and the
+    candidates, should two registered names share one spelling).
+    """
     load_all()
-    try:
-        return REGISTRY[name]
-    except KeyError:
-        raise UnknownPlanner(f"unknown planner {name!r}; registered: {', '.join(planner_names())}") from None
+    if name in REGISTRY:
+        return name
+    if not isinstance(name, str):
+        raise UnknownPlanner(f"planner name must be a string, got {name!r}")
+    key = name_key(name)
+    hits = [n for n in REGISTRY if name_key(n) == key]
+    if len(hits) == 1:
+        return hits[0]
+    if len(hits) > 1:
+        raise UnknownPlanner(f"planner name {name!r} is ambiguous: it matches {', '.join(hits)}")
+    listed = ", ".join(f"{n} ({'/'.join(aliases(n))})" if aliases(n) else n for n in planner_names())
+    raise UnknownPlanner(f"unknown planner {name!r}; registered: {listed}")
+
+
+def get_planner(name: str) -> type[Planner]:
+    return REGISTRY[canonical_name(name)]
 
 
 def planner_names(family: str | None = None) -> list[str]:

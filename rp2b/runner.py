@@ -9,6 +9,7 @@ error and whatever best path it had found; nothing is lost.
 from __future__ import annotations
 
 import hashlib
+import math
 import platform
 import sys
 import time
@@ -53,6 +54,9 @@ def run(planner: str, map_: str | Map, seed: int, *, budget_scale: float = 1.0,
     Unknown planners, maps or settings raise before anything runs; errors
     inside the planner's search become a failed record.
     """
+    if isinstance(budget_scale, bool) or not isinstance(budget_scale, (int, float)) \
+            or not math.isfinite(budget_scale) or budget_scale <= 0:
+        raise ValueError(f"budget_scale: expected a finite number > 0, got {budget_scale!r}")
     m = get_map(map_)
     cls = get_planner(planner) if planner_obj is None else type(planner_obj)
     algo = planner_obj if planner_obj is not None else cls(**(settings or {}))

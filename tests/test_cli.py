@@ -85,3 +85,41 @@ def test_run_unknown_setting_lists_the_valid_ones(capsys):
     assert main(["run", "DE", "M3", "--seed", "1", "--set", "cr=0.9"]) == 2
     err = capsys.readouterr().err
     assert "unknown setting(s) cr; valid:" in err and "CR" in err
+
+
+def test_run_accepts_aliases_and_records_the_registered_name(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["run", "astar", "M3", "--seed", "1", "--out", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out)["planner"] == "A*"
+    assert json.loads(out.read_text())["planner"] == "A*"
+    assert main(["run", "de", "M3", "--seed", "4", "--budget-scale", "0.05", "--set", "CR=0.9"]) == 0
+    assert json.loads(capsys.readouterr().out)["planner"] == "DE"
+
+
+@pytest.mark.parametrize("scale", ["-1", "0", "nan", "inf", "-inf", "x"])
+def test_run_refuses_a_budget_scale_that_is_not_a_finite_positive_number(scale, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["run", "DE", "M3", "--seed", "1", f"--budget-scale={scale}"])
+    assert e.value.code == 2
+    err = capsys.readouterr()
+    assert "--budget-scale: expected a finite number > 0" in err.err and err.out == ""
+
+
+def test_runner_refuses_a_bad_budget_scale():
+    from rp2b.runner import run
+    for scale in (0, -0.5, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="budget_scale: expected a finite number > 0"):
+            run("DE", "M3", 1, budget_scale=scale)
+
+
+def test_run_exits_non_zero_after_writing_a_failed_record(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["run", "DE", "M3", "--seed", "1", "--budget-scale", "0.05", "--set", "pop_size=2",
+                 "--out", str(out)]) == 1
+    summary = json.loads(capsys.readouterr().out)
+    rec = json.loads(out.read_text())
+    assert summary["status"] == rec["status"] == "failed"
+    assert "pop_size >= 4" in rec["error"] and rec["planner"] == "DE"
+    r = subprocess.run([sys.executable, "-m", "rp2b", "run", "DE", "M3", "--seed", "1", "--budget-scale", "0.05",
+                        "--set", "pop_size=2"], capture_output=True, text=True)
+    assert r.returncode == 1 and json.loads(r.stdout)["status"] == "failed"

@@ -163,3 +163,32 @@ def test_interrupted_run_resumes_without_redoing_finished_work(tmp_path):
     # a second invocation has nothing left to do
     r = _snakemake(tmp_path, cfg, "results/ptest/runs.parquet")
     assert "Nothing to be done" in (r.stdout + r.stderr)
+
+
+def test_config_accepts_aliases_and_any_case_and_keeps_the_registered_names():
+    exp = resolve(_base(planners=["astar", "rrt_star", "de", "DQSMODE", "mode"],
+                        exclude_planners=["Mode"],
+                        planner_settings={"de": {"CR": 0.8}, "a_star": {}},
+                        maps_per_job={"default": 1, "Astar": 5},
+                        suites={"classical": {"algorithms": ["astar", "RRTstar", "dqsmode"], "reference": "dqsmode"}},
+                        report={"violin_exclude": ["bas"]}))
+    assert exp.planners == ["A*", "RRT*", "DE", "DQSMODE"]
+    main = [j for j in exp.jobs if j.study == "main"]
+    assert {j.planner for j in main} == {"A*", "RRT*", "DE", "DQSMODE"}
+    assert {j.slug for j in main if j.planner == "A*"} == {"Astar"}
+    assert all(j.settings == {"CR": 0.8} for j in main if j.planner == "DE")
+    assert len([j for j in main if j.planner == "A*"]) == 1  # maps_per_job 5 for A*: one job over the five maps
+    assert exp.suites["classical"] == {"algorithms": ["A*", "RRT*", "DQSMODE"], "reference": "DQSMODE"}
+    assert exp.suites["violin_exclude"] == ["BAS"]
+    with pytest.raises(ConfigError, match=r"'planner_settings': 'de' names DE, which is already given"):
+        resolve(_base(planner_settings={"DE": {}, "de": {}}))
+
+
+def test_run_job_with_an_alias_seeds_and_records_as_the_registered_name(tmp_path):
+    from rp2b.batch import run_job
+    from rp2b.maps import get_map
+    from rp2b.runner import derive_seed
+    recs = run_job("astar", [get_map("M3")], [0], run_dir=tmp_path / "runs", out=tmp_path / "out.json",
+                   log=open(os.devnull, "w"))
+    assert recs[0]["planner"] == "A*" and recs[0]["status"] == "ok"
+    assert recs[0]["seed"] == derive_seed(0, "A*", "M3", 0)
