@@ -4,13 +4,14 @@ Commands:
   maps                    id, category, nobst, nd, MaxFEs of every map
   show MAP --out F.png    picture of a map [--path PATH.json]
   gallery --out F.png     all 50 maps in one figure
-  evaluate FILE|-         cost, length, violation of paths (JSON list in, JSON lines out)
+  evaluate FILE|-         cost, length, violation of paths (JSON or JSON Lines in, JSON Lines out;
+                          .npz/.npy in, a CSV table out) [--format F] [--map M] [--clip]
   planners                every registered planner (name, family, kind, reference)
   run PLANNER MAP --seed N [--budget-scale F] [--set k=v ...] [--out R.json] [--plot P.png]
                           (exit 0: ok; 1: the planner failed, record written; 2: bad input)
   run-job ...             one pipeline job: a planner on maps over several runs
   aggregate OUT JOB...    job outputs -> the tidy results table (Parquet)
-  bench [--suite S]       speed benchmarks: cost (default), rl, metaheuristics, classical
+  bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical
 """
 from __future__ import annotations
 
@@ -80,63 +81,21 @@ def cmd_gallery(args) -> int:
     return 0
 
 
-def _parse_entries(data, source: str, pool) -> list[tuple]:
-    import math
-    if not isinstance(data, list):
-        raise MapError(f"{source}: expected a JSON list of entries, got {type(data).__name__}")
-    out = []
-    for i, e in enumerate(data):
-        where = f"{source}, entry {i}"
-        if not isinstance(e, dict):
-            raise MapError(f"{where}: expected an object with 'map' and 'waypoints'")
-        unknown = set(e) - {"map", "waypoints", "spline_points", "beta"}
-        if unknown:
-            raise MapError(f"{where}: unknown field(s) {', '.join(sorted(unknown))}; "
-                           "expected map, waypoints, spline_points, beta")
-        if "map" not in e:
-            raise MapError(f"{where}, field 'map': missing required field")
-        try:
-            m = get_map(e["map"], pool)
-        except MapError as err:
-            raise MapError(f"{where}, field 'map': {err}") from None
-        w = e.get("waypoints")
-        if w is None:
-            raise MapError(f"{where}, field 'waypoints': missing required field")
-        ok = isinstance(w, list) and all(
-            isinstance(p, list) and len(p) == 2 and all(
-                isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in p)
-            for p in w)
-        if not ok:
-            raise MapError(f"{where}, field 'waypoints': expected a list of [x, y] number pairs (may be empty)")
-        ns = e.get("spline_points", 100)
-        if isinstance(ns, bool) or not isinstance(ns, int) or ns < 2:
-            raise MapError(f"{where}, field 'spline_points': expected an integer >= 2, got {ns!r}")
-        beta = e.get("beta", 100)
-        if isinstance(beta, bool) or not isinstance(beta, (int, float)) or not math.isfinite(beta) or beta < 0:
-            raise MapError(f"{where}, field 'beta': expected a non-negative number, got {beta!r}")
-        out.append((m, w, ns, float(beta)))
-    return out
-
-
 def cmd_evaluate(args) -> int:
-    from .cost import CostModel
+    from .evaluate import EvaluateInputError, evaluate_bytes
     source = "<stdin>" if args.file == "-" else args.file
     try:
-        text = sys.stdin.read() if args.file == "-" else Path(args.file).read_text()
+        raw = sys.stdin.buffer.read() if args.file == "-" else Path(args.file).read_bytes()
     except OSError as e:
         return _fail(f"{source}: cannot read the file ({e.strerror})")
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        return _fail(f"{source}: malformed JSON at line {e.lineno}, column {e.colno}: {e.msg}")
-    pool = _maps_pool(args.maps)
-    entries = _parse_entries(data, source, pool)
-    models: dict = {}
-    for m, w, ns, beta in entries:
-        key = (m.id, ns, beta)
-        cm = models.get(key) or models.setdefault(key, CostModel(m, ns, beta, args.violation_mode))
-        s = cm.score(w)
-        print(json.dumps({"map": m.id, "cost": s.cost, "length": s.length, "violation": s.violation}))
+        out = evaluate_bytes(raw, source, fmt=args.format, name=None if args.file == "-" else args.file,
+                              pool=_maps_pool(args.maps), map_id=args.map, violation_mode=args.violation_mode,
+                              clip=args.clip)
+    except EvaluateInputError as e:
+        return _fail(str(e))
+    sys.stdout.flush()
+    sys.stdout.buffer.write(out)
     return 0
 
 
@@ -210,6 +169,7 @@ def cmd_aggregate(args) -> int:
 
 BENCH_SUITES = {
     "cost": "rp2b.bench",
+    "evaluate": "rp2b.bench_evaluate",
     "rl": "planners.benchmark",
     "metaheuristics": "baselines.metaheuristics.benchmark",
     "classical": "baselines.classical.benchmark",
@@ -257,8 +217,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("gallery", help="draw all maps in one figure")
     sp.add_argument("--out", required=True)
     maps_opt(sp)
-    sp = sub.add_parser("evaluate", help="score paths given as JSON")
-    sp.add_argument("file", help="JSON file, or - for standard input")
+    sp = sub.add_parser("evaluate", help="score paths (JSON, JSON Lines, .npz or .npy; docs/evaluate.md)")
+    sp.add_argument("file", help="input file, or - for standard input")
+    sp.add_argument("--format", choices=("json", "jsonl", "npz", "npy"),
+                    help="input format (default: from the file name, else from the content)")
+    sp.add_argument("--map", help="map id of .npz/.npy input (a .npy file holds only the waypoints)")
+    sp.add_argument("--clip", action="store_true",
+                    help="clip every coordinate to the map bounds before scoring (default: score as given)")
     sp.add_argument("--violation-mode", choices=("sum", "mean"), default="sum")
     maps_opt(sp)
     sp = sub.add_parser("planners", help="list the registered planners")

@@ -21,7 +21,6 @@ This module is the readable reference (scipy); the compiled kernel in
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 __all__ = ["as_population", "full_points", "spline_points", "parameter_grid"]
 
@@ -77,6 +76,7 @@ def spline_through(P, ns: int = 100) -> np.ndarray:
         c1 = dd1 - c2 * (t[1] - t[0])
         x = (s - t[0]).reshape(shape)
         return (c2 * x + c1) * x + P[0]
+    from scipy.interpolate import CubicSpline  # imported here: scipy.interpolate takes 0.25 s to import
     return CubicSpline(t, P, axis=0, bc_type="not-a-knot")(s)
 
 

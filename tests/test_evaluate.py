@@ -1,0 +1,217 @@
+"""python -m rp2b evaluate: the formats, the batch scoring, and every bad input refused with its message."""
+import csv
+import io
+import json
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rp2b.cli import main
+from rp2b.cost import CostModel
+from rp2b.maps import get_map
+
+
+def _evaluate(*args, stdin: bytes | None = None):
+    return subprocess.run([sys.executable, "-m", "rp2b", "evaluate", *args], input=stdin, capture_output=True)
+
+
+def _entries():
+    rng = np.random.default_rng(3)
+    out = []
+    for mid, ns, beta in [("M50", 100, 100), ("M22", 50, 10), ("M50", 100, 100), ("M2", 100, 100),
+                          ("M22", 100, 100), ("M50", 30, 0)]:
+        m = get_map(mid)
+        b = m.bounds
+        for nd in (m.nd, 0, 3):
+            w = rng.uniform([b.xmin, b.ymin], [b.xmax, b.ymax], (nd, 2)).tolist()
+            e = {"map": mid, "waypoints": w}
+            if ns != 100:
+                e["spline_points"] = ns
+            if beta != 100:
+                e["beta"] = beta
+            out.append(e)
+    out[1]["waypoints"] = [[1, 2]]  # integers are numbers too
+    return out
+
+
+def _expected(entries, violation_mode="sum"):
+    rows = []
+    for e in entries:
+        s = CostModel(get_map(e["map"]), e.get("spline_points", 100), e.get("beta", 100),
+                      violation_mode).score(e["waypoints"])
+        rows.append({"map": e["map"], "cost": s.cost, "length": s.length, "violation": s.violation})
+    return rows
+
+
+def _jsonl(entries) -> bytes:
+    return "".join(json.dumps(e) + "\n" for e in entries).encode()
+
+
+def test_json_and_json_lines_score_every_entry_in_order_as_the_cost_model_does(tmp_path):
+    entries = _entries()
+    expected = _expected(entries)
+    (tmp_path / "in.json").write_text(json.dumps(entries))
+    (tmp_path / "in.jsonl").write_bytes(_jsonl(entries).replace(b"\n", b"\n\n", 2))  # blank lines are skipped
+    for args, stdin in [(["in.json"], None), (["in.jsonl"], None), (["-"], json.dumps(entries).encode()),
+                        (["-"], _jsonl(entries)), (["--format", "jsonl", "-"], _jsonl(entries))]:
+        r = subprocess.run([sys.executable, "-m", "rp2b", "evaluate", *args], input=stdin, capture_output=True,
+                           cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        lines = r.stdout.decode().splitlines()
+        rows = [json.loads(line) for line in lines]
+        assert rows == expected  # exact: the same kernel, scored in groups
+        assert all(list(row) == ["map", "cost", "length", "violation"] for row in rows)
+        assert lines[0].startswith('{"map": "M50", "cost": ')
+    mean = _evaluate("--violation-mode", "mean", str(tmp_path / "in.json"))
+    assert [json.loads(line) for line in mean.stdout.decode().splitlines()] == _expected(entries, "mean")
+
+
+def _table(text: str):
+    rows = list(csv.DictReader(io.StringIO(text)))
+    return [{"map": r["map"], "cost": float(r["cost"]), "length": float(r["length"]),
+             "violation": float(r["violation"])} for r in rows], rows
+
+
+def test_npz_and_npy_give_a_table_scored_in_one_batch(tmp_path):
+    m = get_map("M37")
+    b = m.bounds
+    X = np.random.default_rng(8).uniform([b.xmin, b.ymin], [b.xmax, b.ymax], (57, m.nd, 2))
+    c, L, v = CostModel(m, 60, 5.0).evaluate(X)
+    np.savez(tmp_path / "p.npz", map="M37", waypoints=X, spline_points=60, beta=5.0)
+    np.save(tmp_path / "p.npy", X)
+    runs = [_evaluate(str(tmp_path / "p.npz")),
+            _evaluate("-", stdin=(tmp_path / "p.npz").read_bytes()),
+            _evaluate("--map", "M37", str(tmp_path / "p.npz"))]
+    for r in runs:
+        assert r.returncode == 0, r.stderr
+        text = r.stdout.decode()
+        assert text.splitlines()[0] == "index,map,cost,length,violation"
+        rows, raw = _table(text)
+        assert [int(x["index"]) for x in raw] == list(range(57)) and {x["map"] for x in rows} == {"M37"}
+        np.testing.assert_array_equal([x["cost"] for x in rows], c)
+        np.testing.assert_array_equal([x["length"] for x in rows], L)
+        np.testing.assert_array_equal([x["violation"] for x in rows], v)
+    r = _evaluate("--map", "M37", str(tmp_path / "p.npy"))
+    assert r.returncode == 0, r.stderr
+    rows, _ = _table(r.stdout.decode())
+    np.testing.assert_array_equal([x["cost"] for x in rows], CostModel(m).evaluate(X)[0])
+    r = _evaluate("--map", "M37", "--format", "npy", "-", stdin=(tmp_path / "p.npy").read_bytes())
+    assert r.returncode == 0 and len(r.stdout.decode().splitlines()) == 58
+
+
+def _bad_json(tmp_path, text: str, *args, name="in.json"):
+    f = tmp_path / name
+    f.write_text(text)
+    r = _evaluate(*args, str(f))
+    return r.returncode, r.stdout.decode(), r.stderr.decode()
+
+
+@pytest.mark.parametrize("waypoints, pattern", [
+    ("[[1e308, 1e308]]", r"entry 1: the cost and length of this path is not finite.*--clip"),
+    ("[[NaN, 0]]", r"entry 1, field 'waypoints': point 0 has the non-finite coordinate nan"),
+    ("[[0, 0], [Infinity, 0]]", r"entry 1, field 'waypoints': point 1 has the non-finite coordinate inf"),
+    ("[[1e400, 0]]", r"entry 1, field 'waypoints': point 0 has the non-finite coordinate inf"),
+    ("[[true, 0]]", r"entry 1, field 'waypoints': expected a list of \[x, y\] number pairs.*point 0 holds True"),
+    ('[["1.5", 0]]', r"entry 1, field 'waypoints': .*point 0 holds '1.5'"),
+    ("[[null, 0]]", r"entry 1, field 'waypoints': .*point 0 holds None"),
+    ("[[1, 2, 3]]", r"entry 1, field 'waypoints': .*point 0 is \[1, 2, 3\]"),
+    ("[[[1, 2], 3]]", r"entry 1, field 'waypoints': .*point 0 holds \[1, 2\]"),
+    ('"none"', r"entry 1, field 'waypoints': expected a list of \[x, y\] number pairs \(may be empty\), got str"),
+])
+def test_bad_coordinates_are_refused_naming_the_entry_and_nothing_is_written(tmp_path, waypoints, pattern):
+    text = '[{"map": "M1", "waypoints": [[0, 0]]}, {"map": "M1", "waypoints": %s}]' % waypoints
+    code, out, err = _bad_json(tmp_path, text)
+    assert code == 2 and out == ""
+    assert re.search(pattern, err), err
+    assert "in.json" in err
+    # the same entry in a JSON Lines file is named by its line
+    lines = '{"map": "M1", "waypoints": [[0, 0]]}\n{"map": "M1", "waypoints": %s}\n' % waypoints
+    code, out, err = _bad_json(tmp_path, lines, name="in.jsonl")
+    assert code == 2 and out == ""
+    assert re.search(pattern.replace("entry 1", "line 2"), err), err
+
+
+def test_clip_scores_the_coordinates_clipped_to_the_map_bounds(tmp_path):
+    entries = [{"map": "M22", "waypoints": [[1e308, -1e308], [3, 4]]}, {"map": "M22", "waypoints": [[50, 2], [3, 4]]}]
+    (tmp_path / "in.json").write_text(json.dumps(entries))
+    assert _evaluate(str(tmp_path / "in.json")).returncode == 2
+    r = _evaluate("--clip", str(tmp_path / "in.json"))
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(line) for line in r.stdout.decode().splitlines()]
+    b = get_map("M22").bounds
+    cm = CostModel(get_map("M22"))
+    assert rows[0]["cost"] == cm.score([[b.xmax, b.ymin], [3, 4]]).cost
+    assert rows[1]["cost"] == cm.score([[b.xmax, 2], [3, 4]]).cost
+    assert "NaN" not in r.stdout.decode() and all(np.isfinite(list(row.values())[1:]).all() for row in rows)
+
+
+def test_a_non_finite_result_from_a_huge_beta_is_refused(tmp_path):
+    code, out, err = _bad_json(tmp_path, '[{"map": "M2", "waypoints": [[2, 3]], "beta": 1.7e308}]')
+    assert code == 2 and out == "" and "entry 0: the cost of this path is not finite" in err
+
+
+@pytest.mark.parametrize("line, pattern", [
+    ('{"map": "M1", "waypoints": [[0, 0]]', r"in.jsonl, line 2: malformed JSON at column \d+"),
+    ('[1, 2]', r"in.jsonl, line 2: expected an object with 'map' and 'waypoints'"),
+    ('{"map": "M1", "waypoints": [], "beta": -2}', r"in.jsonl, line 2, field 'beta': expected a non-negative"),
+    ('{"map": 7, "waypoints": []}', r"in.jsonl, line 2, field 'map': expected a map id \(a string\), got 7"),
+    ('{"map": "M1", "waypoints": [], "spline_points": true}', r"line 2, field 'spline_points': expected an integer"),
+])
+def test_bad_json_lines_are_named_by_line(tmp_path, line, pattern):
+    code, out, err = _bad_json(tmp_path, '{"map": "M1", "waypoints": []}\n' + line + "\n", name="in.jsonl")
+    assert code == 2 and out == ""
+    assert re.search(pattern, err), err
+
+
+def _npz(tmp_path, **arrays):
+    f = tmp_path / "in.npz"
+    np.savez(f, **arrays)
+    return f
+
+
+@pytest.mark.parametrize("arrays, args, pattern", [
+    ({"map": "M1", "waypoints": np.array([[[0.0, 0.0]], [[np.nan, 1.0]]])}, [],
+     r"in.npz, waypoints\[1\]: point 0 has the non-finite coordinate nan"),
+    ({"map": "M1", "waypoints": np.array([[[0.0, 0.0]], [[1.0, np.inf]]])}, [],
+     r"waypoints\[1\]: point 0 has the non-finite coordinate inf"),
+    ({"map": "M1", "waypoints": np.array([[[1e308, 1e308]]])}, [], r"waypoints\[0\]: the cost and length .*not finite"),
+    ({"map": "M1", "waypoints": np.zeros((3, 2))}, [], r"field 'waypoints': expected a \(P, nd, 2\) array .*\(3, 2\)"),
+    ({"map": "M1", "waypoints": np.zeros((3, 1, 2), bool)}, [], r"field 'waypoints': expected .* of bool"),
+    ({"map": "M1"}, [], r"in.npz, field 'waypoints': missing required field"),
+    ({"waypoints": np.zeros((3, 1, 2))}, [], r"in.npz, field 'map': missing required field \(or give --map\)"),
+    ({"map": "M99", "waypoints": np.zeros((3, 1, 2))}, [], r"in.npz, field 'map': unknown map 'M99'"),
+    ({"map": "M1", "waypoints": np.zeros((3, 1, 2))}, ["--map", "M2"], r"the file names 'M1' but --map gives 'M2'"),
+    ({"map": "M1", "waypoints": np.zeros((3, 1, 2)), "colour": 1}, [], r"unknown field\(s\) colour"),
+    ({"map": "M1", "waypoints": np.zeros((3, 1, 2)), "spline_points": 1}, [], r"'spline_points': expected an integer"),
+    ({"map": "M1", "waypoints": np.zeros((3, 1, 2)), "beta": -1.0}, [], r"'beta': expected a non-negative number"),
+    ({"map": np.array(["M1", "M2"]), "waypoints": np.zeros((3, 1, 2))}, [], r"'map': expected a single value"),
+    ({"map": "M1", "waypoints": np.array([[[object(), 1]]], dtype=object)}, [], r"without pickled objects"),
+])
+def test_bad_arrays_are_refused_with_the_field(tmp_path, arrays, args, pattern):
+    r = _evaluate(*args, str(_npz(tmp_path, **arrays)))
+    assert r.returncode == 2 and r.stdout == b""
+    assert re.search(pattern, r.stderr.decode()), r.stderr.decode()
+
+
+def test_npy_needs_a_map_and_json_refuses_one(tmp_path, capsys):
+    np.save(tmp_path / "p.npy", np.zeros((2, 1, 2)))
+    assert main(["evaluate", str(tmp_path / "p.npy")]) == 2
+    assert "a .npy file holds only the waypoints; give the map with --map" in capsys.readouterr().err
+    (tmp_path / "in.json").write_text('[{"map": "M1", "waypoints": []}]')
+    assert main(["evaluate", "--map", "M1", str(tmp_path / "in.json")]) == 2
+    assert "--map applies to .npz/.npy input" in capsys.readouterr().err
+    (tmp_path / "bad.npz").write_bytes(b"PK\x03\x04 not really a zip")
+    assert main(["evaluate", str(tmp_path / "bad.npz")]) == 2
+    assert "bad.npz: not a readable .npz file" in capsys.readouterr().err
+
+
+def test_an_entry_of_zero_paths_gives_empty_output(tmp_path):
+    (tmp_path / "in.json").write_text("[]")
+    r = _evaluate(str(tmp_path / "in.json"))
+    assert r.returncode == 0 and r.stdout == b""
+    np.savez(tmp_path / "e.npz", map="M1", waypoints=np.zeros((0, 1, 2)))
+    r = _evaluate(str(tmp_path / "e.npz"))
+    assert r.returncode == 0 and r.stdout.decode() == "index,map,cost,length,violation\n"
