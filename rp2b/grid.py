@@ -23,6 +23,8 @@ space beyond a map is not known to be free).
 
 ROS map_server maps (YAML + PGM) are read by :func:`read_ros_map` and
 written by :func:`write_ros_map`; see their docstrings for the conventions.
+The PGM images themselves are read and written by Pillow (P5 and P2 in,
+P5 out, as map_saver writes them).
 """
 from __future__ import annotations
 
@@ -359,79 +361,65 @@ class RosMapError(ValueError):
 ROS_MODES = ("trinary", "scale", "raw")
 
 
-def _pgm_tokens(buf: bytes, path, count: int):
-    """The first ``count`` whitespace-separated header tokens (comments skipped) and the data offset."""
-    tokens, i, n = [], 0, len(buf)
-    while len(tokens) < count:
-        while i < n and buf[i:i + 1].isspace():
-            i += 1
-        if i < n and buf[i:i + 1] == b"#":
-            while i < n and buf[i:i + 1] not in (b"\n", b"\r"):
-                i += 1
-            continue
-        if i >= n:
-            raise RosMapError(f"{path}: truncated PGM header (expected magic, width, height, maxval)")
-        j = i
-        while j < n and not buf[j:j + 1].isspace() and buf[j:j + 1] != b"#":
-            j += 1
-        tokens.append(buf[i:j])
-        i = j
-    return tokens, i
+def _pgm_error(path, e: Exception, stage: str) -> RosMapError:
+    """A clear message for Pillow's error while reading a PGM ``stage`` ("header" or "data")."""
+    text = str(e)
+    if stage == "header":
+        if "EOF" in text:
+            return RosMapError(f"{path}: truncated PGM header (expected magic, width, height, maxval)")
+        if "invalid literal" in text or "Non-decimal" in text:
+            return RosMapError(f"{path}: PGM header width/height/maxval must be integers ({text})")
+        return RosMapError(f"{path}: malformed PGM header ({text})")
+    if "truncated" in text or "not enough image data" in text:
+        return RosMapError(f"{path}: PGM pixel data truncated ({text})")
+    if "too large" in text:
+        return RosMapError(f"{path}: a pixel value exceeds the header's maxval ({text})")
+    if "invalid literal" in text:
+        return RosMapError(f"{path}: P2 pixel values must be integers ({text})")
+    return RosMapError(f"{path}: malformed PGM pixel data ({text})")
 
 
 def read_pgm(path) -> np.ndarray:
-    """Read a PGM image (P5 binary or P2 ASCII, maxval up to 65535; ``#`` comments in the header).
+    """Read a PGM image (P5 binary or P2 ASCII, 8 or 16 bit; ``#`` comments in the header) with Pillow.
 
-    Returns ``(pixels, maxval)``: an (h, w) int64 array, row 0 the top row,
-    values as stored (:func:`read_ros_map` scales them to 0..255).
+    Returns an (h, w) int64 array of values scaled to 0..255 (Pillow scales
+    a maxval other than 255 to 255, or to 65535 above 255; the latter is
+    rounded here to 0..255), row 0 the top row.
     """
+    from PIL import Image, UnidentifiedImageError
     path = Path(path)
     try:
-        buf = path.read_bytes()
+        f = open(path, "rb")
     except OSError as e:
         raise RosMapError(f"{path}: cannot read the image ({e.strerror or e})") from None
-    magic = buf[:2]
-    if magic not in (b"P5", b"P2"):
-        raise RosMapError(f"{path}: not a PGM image (magic {magic!r}; expected b'P5' or b'P2')")
-    tokens, off = _pgm_tokens(buf, path, 4)
-    try:
-        w, h, maxval = (int(t) for t in tokens[1:4])
-    except ValueError:
-        raise RosMapError(f"{path}: PGM header width/height/maxval must be integers, got "
-                          f"{[t.decode(errors='replace') for t in tokens[1:4]]}") from None
-    if w <= 0 or h <= 0 or not 0 < maxval < 65536:
-        raise RosMapError(f"{path}: PGM header needs width, height > 0 and 0 < maxval < 65536, "
-                          f"got {w} x {h}, maxval {maxval}")
-    if magic == b"P5":
-        off += 1  # exactly one whitespace byte ends the header
-        itemsize = 1 if maxval < 256 else 2
-        need = w * h * itemsize
-        raw = buf[off:off + need]
-        if len(raw) < need:
-            raise RosMapError(f"{path}: PGM pixel data truncated ({len(raw)} of {need} bytes)")
-        img = np.frombuffer(raw, dtype=np.uint8 if itemsize == 1 else ">u2").reshape(h, w).astype(np.int64)
-    else:
-        vals = buf[off:].split()
-        if len(vals) < w * h:
-            raise RosMapError(f"{path}: PGM pixel data truncated ({len(vals)} of {w * h} values)")
+    with f:
+        magic = f.read(2)
+        if magic not in (b"P5", b"P2"):
+            raise RosMapError(f"{path}: not a PGM image (magic {magic!r}; expected b'P5' or b'P2')")
+        f.seek(0)
         try:
-            img = np.array([int(v) for v in vals[:w * h]], dtype=np.int64).reshape(h, w)
-        except ValueError:
-            raise RosMapError(f"{path}: P2 pixel values must be integers") from None
-    if img.max(initial=0) > maxval:
-        raise RosMapError(f"{path}: pixel value {img.max()} exceeds maxval {maxval}")
-    return img, maxval
+            im = Image.open(f, formats=["PPM"])
+        except (ValueError, SyntaxError, UnidentifiedImageError, OSError) as e:
+            raise _pgm_error(path, e, "header") from None
+        try:
+            im.load()
+        except (ValueError, SyntaxError, OSError) as e:
+            raise _pgm_error(path, e, "data") from None
+        if im.mode not in ("L", "I", "I;16", "I;16B"):
+            raise RosMapError(f"{path}: not a grey-scale PGM image (Pillow mode {im.mode})")
+        img = np.asarray(im).astype(np.int64)
+        if im.mode != "L":
+            img = np.rint(img * (255.0 / 65535.0)).astype(np.int64)
+    return img
 
 
 def write_pgm(path, img) -> None:
-    """Write an (h, w) uint8 image as binary PGM (P5, maxval 255), row 0 on top."""
+    """Write an (h, w) uint8 image as binary PGM (P5, maxval 255, map_saver's format) with Pillow, row 0 on top."""
+    from PIL import Image
     img = np.asarray(img)
     if img.ndim != 2 or img.size == 0 or img.min() < 0 or img.max() > 255:
         raise ValueError(f"a PGM image must be a non-empty 2-D array of values 0..255, got shape {img.shape}")
-    h, w = img.shape
-    with open(path, "wb") as f:
-        f.write(b"P5\n%d %d\n255\n" % (w, h))
-        f.write(np.ascontiguousarray(img, dtype=np.uint8).tobytes())
+    Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8), mode="L").save(path, format="PPM")
 
 
 def _field(meta: dict, key: str, path, kind, required=True, default=None):
@@ -513,9 +501,7 @@ def read_ros_map(yaml_path, unknown_value: int = 100) -> OccupancyGrid:
         raise RosMapError(f"{yaml_path}, field 'image': file {str(img_path)!r} not found")
     if img_path.suffix.lower() not in (".pgm", ".pnm", ""):
         raise RosMapError(f"{yaml_path}, field 'image': only PGM images are supported, got {image!r}")
-    px, maxval = read_pgm(img_path)
-    if maxval != 255:
-        px = np.rint(px * (255.0 / maxval)).astype(np.int64)
+    px = read_pgm(img_path)
     if negate:
         px = 255 - px
     unknown = np.zeros(px.shape, dtype=bool)

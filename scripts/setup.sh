@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Create .venv (Python 3.11) and install the project with pinned versions.
 # Idempotent: a second call only checks that everything is installed.
+# torch is pinned as 2.13.0, which a CPU-only build (2.13.0+cpu) also
+# satisfies; README.md says how to get one (PIP_EXTRA_INDEX_URL).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3.11}

@@ -4,7 +4,7 @@ import pytest
 
 from rp2b.cost import CostModel
 from rp2b.grid import (GridCostModel, OccupancyGrid, RosMapError, bresenham, grid_polyline_cost, rasterize,
-                       read_ros_map, round_half_away, write_pgm, write_ros_map)
+                       read_pgm, read_ros_map, round_half_away, write_pgm, write_ros_map)
 from rp2b.maps import Bounds, Circle, Map, Rectangle, builtin_maps, get_map
 
 
@@ -232,4 +232,32 @@ def test_ros_bad_image_names_file(tmp_path, content, what):
                                      "occupied_thresh: 0.65\nfree_thresh: 0.2\n")
     with pytest.raises(RosMapError) as e:
         read_ros_map(tmp_path / "m.yaml")
+    assert "m.pgm" in str(e.value) and what in str(e.value)
+
+
+def test_pgm_is_written_as_map_saver_writes_it_and_read_back(tmp_path):
+    img = np.array([[0, 205, 254], [254, 0, 7]], np.uint8)
+    write_pgm(tmp_path / "a.pgm", img)
+    assert (tmp_path / "a.pgm").read_bytes() == b"P5\n3 2\n255\n" + img.tobytes()
+    np.testing.assert_array_equal(read_pgm(tmp_path / "a.pgm"), img)
+
+
+def test_pgm_maxval_other_than_255_is_scaled_to_0_255(tmp_path):
+    (tmp_path / "m15.pgm").write_bytes(b"P5\n3 1\n15\n" + bytes([0, 15, 7]))
+    np.testing.assert_array_equal(read_pgm(tmp_path / "m15.pgm"), [[0, 255, 119]])  # 7 * 255 / 15 = 119
+    (tmp_path / "a15.pgm").write_text("P2\n3 1\n15\n0 15 7\n")
+    np.testing.assert_array_equal(read_pgm(tmp_path / "a15.pgm"), [[0, 255, 119]])
+    (tmp_path / "w16.pgm").write_bytes(b"P5\n3 1\n65535\n" + np.array([0, 65535, 32896], ">u2").tobytes())
+    np.testing.assert_array_equal(read_pgm(tmp_path / "w16.pgm"), [[0, 255, 128]])  # 32896 = 128.5 * 256
+
+
+@pytest.mark.parametrize("content, what", [
+    (b"P2\n2 1\n10\n1 20\n", "exceeds the header's maxval"),
+    (b"P2\n2 1\n255\n1 a\n", "P2 pixel values must be integers"),
+    (b"GIF89a", "not a PGM image"),
+])
+def test_pgm_bad_pixel_data_names_file(tmp_path, content, what):
+    (tmp_path / "m.pgm").write_bytes(content)
+    with pytest.raises(RosMapError) as e:
+        read_pgm(tmp_path / "m.pgm")
     assert "m.pgm" in str(e.value) and what in str(e.value)
