@@ -25,7 +25,9 @@ import traceback
 from pathlib import Path
 
 from .result import RunResult, write_json_atomic
-from .runner import derive_seed, run, software_versions
+
+# rp2b.runner (numba kernels, threadpoolctl) is imported where a run needs it,
+# so that building the command line (which adds run-job's arguments) stays light
 
 __all__ = ["add_arguments", "main", "run_job", "parse_runs"]
 
@@ -66,6 +68,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _failed_record(planner: str, map_id: str, seed: int, err: BaseException) -> dict:
+    from .runner import software_versions
     rec = RunResult(planner=planner, family="", kind="", map=map_id, category="", seed=seed,
                     status="failed", error=f"{type(err).__name__}: {err}")
     rec.info["traceback"] = traceback.format_exc(limit=8)
@@ -74,6 +77,7 @@ def _failed_record(planner: str, map_id: str, seed: int, err: BaseException) -> 
 
 
 def _one(planner, m, seed, budget_scale, settings, cost_options) -> dict:
+    from .runner import run
     try:
         return run(planner, m, seed, budget_scale=budget_scale, settings=settings, **cost_options).to_dict()
     except Exception as e:  # even a set-up error is recorded, the job goes on
@@ -85,6 +89,7 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
             study: str = "main", variant: str = "", warm_start: bool = False,
             run_dir: str | Path, out: str | Path, log=sys.stderr) -> list[dict]:
     from .registry import UnknownPlanner, canonical_name
+    from .runner import derive_seed
     try:
         # an alias ("astar", "rrt_star", "de") runs, seeds and records as the registered name
         planner = canonical_name(planner)

@@ -125,8 +125,18 @@ def _parse_json(raw: bytes, source: str):
         raise EvaluateInputError(f"{source}: not UTF-8 text ({e.reason} at byte {e.start})") from None
 
 
-def _parse_json_lines(raw: bytes, source: str) -> tuple[list, list[int]]:
+def _parse_json_lines(raw: bytes, source: str) -> tuple[list, "list[int] | range"]:
     """The entries of a JSON Lines document and their line numbers (blank lines skipped)."""
+    body = raw.strip()
+    lead = raw[:len(raw) - len(raw.lstrip())].count(b"\n")
+    if body and b"\n\n" not in body:
+        # the common case, no blank line: one parse of the lines made a list
+        try:
+            data = _loads(b"[" + body.replace(b"\n", b",") + b"]")
+            if len(data) == body.count(b"\n") + 1:
+                return data, range(lead + 1, lead + 1 + len(data))
+        except ValueError:
+            pass
     lines = raw.split(b"\n")
     numbers = [i + 1 for i, line in enumerate(lines) if line.strip()]
     body = [lines[i - 1] for i in numbers]

@@ -1,5 +1,5 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: An RP2B-24 experiment (config/*.yaml). Names (planners, maps) are checked against the registry and the maps after this schema.
+description: An RP2B-24 experiment (config/*.yaml). Names (planners, maps) are checked against the registry and the maps after this schema; planner names in any case and the aliases astar, a_star, rrtstar, rrt_star are replaced by the registered names.
 type: object
 additionalProperties: false
 required: [experiment, planners, maps, runs, budget_scale]
@@ -16,7 +16,7 @@ properties:
     pattern: "^[A-Za-z0-9_-]+$"
     description: name of the experiment; results go to results/<experiment>/
   description: {type: string}
-  planners: {$ref: "#/definitions/names", description: "'all' (every registered planner) or a list of names"}
+  planners: {$ref: "#/definitions/names", description: "'all' (every registered planner) or a list of names (any case, or an alias such as astar)"}
   exclude_planners: {type: array, items: {type: string}}
   maps: {$ref: "#/definitions/names", description: "'all' or a list of map ids"}
   maps_file: {type: string, description: "optional JSON/YAML file of user maps (same schema as the built-in ones)"}
