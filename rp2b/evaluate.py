@@ -53,7 +53,7 @@ ENTRY_FIELDS = ("map", "waypoints", "spline_points", "beta")
 ARRAY_FIELDS = ("map", "waypoints", "spline_points", "beta")
 TABLE_HEADER = "index,map,cost,length,violation"
 
-_EXTENSIONS = {".jsonl": "jsonl", ".ndjson": "jsonl", ".npz": "npz", ".npy": "npy"}
+_EXTENSIONS = {".json": "json", ".jsonl": "jsonl", ".ndjson": "jsonl", ".npz": "npz", ".npy": "npy"}
 
 
 class EvaluateInputError(ValueError):
@@ -86,7 +86,7 @@ class Batch:
 # ----------------------------------------------------------------------------- format
 
 def detect_format(raw: bytes, name: str | None, forced: str | None = None) -> str:
-    """``forced``, else the file extension (.jsonl, .ndjson, .npz, .npy), else the content."""
+    """``forced``, else the file extension (.json, .jsonl, .ndjson, .npz, .npy), else the content."""
     if forced:
         return forced
     if name:
@@ -274,7 +274,8 @@ def _read_json_batch(raw: bytes, source: str, fmt: str, pool) -> Batch:
     if fmt == "json":
         data = _parse_json(raw, source)
         if not isinstance(data, list):
-            raise EvaluateInputError(f"{source}: expected a JSON list of entries, got {type(data).__name__}")
+            hint = " (one entry per line is JSON Lines: .jsonl or --format jsonl)" if isinstance(data, dict) else ""
+            raise EvaluateInputError(f"{source}: expected a JSON list of entries, got {type(data).__name__}{hint}")
 
         def label(i):
             return f"entry {i}"

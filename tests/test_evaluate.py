@@ -215,3 +215,11 @@ def test_an_entry_of_zero_paths_gives_empty_output(tmp_path):
     np.savez(tmp_path / "e.npz", map="M1", waypoints=np.zeros((0, 1, 2)))
     r = _evaluate(str(tmp_path / "e.npz"))
     assert r.returncode == 0 and r.stdout.decode() == "index,map,cost,length,violation\n"
+
+
+def test_a_json_file_holding_one_object_points_to_json_lines(tmp_path):
+    code, out, err = _bad_json(tmp_path, '{"map": "M1", "waypoints": []}')
+    assert code == 2 and out == ""
+    assert "expected a JSON list of entries, got dict (one entry per line is JSON Lines" in err
+    r = _evaluate("-", stdin=b'{"map": "M1", "waypoints": []}\n')  # standard input: sniffed as JSON Lines
+    assert r.returncode == 0 and json.loads(r.stdout)["map"] == "M1"
