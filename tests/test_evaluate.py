@@ -223,3 +223,15 @@ def test_a_json_file_holding_one_object_points_to_json_lines(tmp_path):
     assert "expected a JSON list of entries, got dict (one entry per line is JSON Lines" in err
     r = _evaluate("-", stdin=b'{"map": "M1", "waypoints": []}\n')  # standard input: sniffed as JSON Lines
     assert r.returncode == 0 and json.loads(r.stdout)["map"] == "M1"
+
+
+def test_clip_applies_to_arrays_too(tmp_path):
+    X = np.array([[[1e308, 2.0]], [[0.5, -3e300]]])
+    f = _npz(tmp_path, map="M3", waypoints=X)
+    assert _evaluate(str(f)).returncode == 2
+    r = _evaluate("--clip", str(f))
+    assert r.returncode == 0, r.stderr
+    rows, _ = _table(r.stdout.decode())
+    b = get_map("M3").bounds
+    expected = CostModel(get_map("M3")).evaluate(np.array([[[b.xmax, 2.0]], [[0.5, b.ymin]]]))[0]
+    np.testing.assert_array_equal([x["cost"] for x in rows], expected)
