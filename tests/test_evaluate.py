@@ -235,3 +235,14 @@ def test_clip_applies_to_arrays_too(tmp_path):
     b = get_map("M3").bounds
     expected = CostModel(get_map("M3")).evaluate(np.array([[[b.xmax, 2.0]], [[0.5, b.ymin]]]))[0]
     np.testing.assert_array_equal([x["cost"] for x in rows], expected)
+
+
+def test_the_evaluate_benchmark_runs_and_checks_the_output_against_the_kernel(capsys):
+    from rp2b.cli import main as cli_main
+    assert cli_main(["bench", "--suite", "evaluate", "--paths", "40", "--rounds", "1", "--map", "M3",
+                     "--formats", "json", "npz"]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split()[1]: line.split() for line in out.splitlines() if line.startswith("evaluate .")}
+    assert set(rows) == {".json", ".npz"}
+    assert all(float(r[-1]) == 0.0 for r in rows.values())  # the command's costs are the kernel's
+    assert "kernel, one call (in process)" in out and "process start + 1 path" in out
