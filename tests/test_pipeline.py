@@ -192,3 +192,10 @@ def test_run_job_with_an_alias_seeds_and_records_as_the_registered_name(tmp_path
                    log=open(os.devnull, "w"))
     assert recs[0]["planner"] == "A*" and recs[0]["status"] == "ok"
     assert recs[0]["seed"] == derive_seed(0, "A*", "M3", 0)
+
+
+def test_snakemake_takes_an_alias_in_the_config_and_plans_the_registered_name(tmp_path):
+    cfg = _config(tmp_path, planners=["testrandom"], maps=["M1"], runs=1)
+    r = _snakemake(tmp_path, cfg, "-n", "results/ptest/runs.parquet", check=False)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "results/ptest/jobs/main/TestRandom/M1.json" in r.stdout + r.stderr
