@@ -10,6 +10,7 @@ allowed values.
 from __future__ import annotations
 
 import json
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -160,6 +161,11 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     planners = [p for p in planners if p not in excluded]
     maps = _names(config.get("maps", "all"), list(pool), "maps")
     runs = int(config.get("runs", 1))
+    budget_scale = config.get("budget_scale", 1.0)
+    # the schema's bounds let NaN through (every comparison with NaN is false)
+    if isinstance(budget_scale, bool) or not isinstance(budget_scale, (int, float)) \
+            or not math.isfinite(budget_scale) or budget_scale <= 0:
+        raise ConfigError(f"config key 'budget_scale': expected a finite number > 0, got {budget_scale!r}")
     per_job_cfg = config.get("maps_per_job", 1)
     if isinstance(per_job_cfg, dict):
         per_job_cfg = {k if k == "default" or k in FAMILIES else _planner(k, registered, "maps_per_job"): v
@@ -228,7 +234,7 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         report["violin_exclude"] = _planners(report["violin_exclude"], registered, "report.violin_exclude")
     suites.update({k: v for k, v in report.items()})
     return Experiment(name=str(config.get("experiment", "experiment")), planners=planners, maps=maps,
-                      jobs=jobs, budget_scale=float(config.get("budget_scale", 1.0)),
+                      jobs=jobs, budget_scale=float(budget_scale),
                       base_seed=int(config.get("base_seed", 0)), cost=dict(config.get("cost") or {}),
                       suites=suites, maps_file=maps_file, plugins=plugins)
 

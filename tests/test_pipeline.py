@@ -56,6 +56,8 @@ def _base(**over):
     ({"maps": ["M1", "M77"]}, r"'maps': unknown value\(s\) M77; allowed: M1, M2"),
     ({"planner_settings": {"DE": {"nope": 1}}}, r"'planner_settings.DE': .*unknown setting\(s\) nope; valid:"),
     ({"planner_settings": {"XX": {}}}, r"'planner_settings': unknown value\(s\) XX"),
+    ({"budget_scale": float("nan")}, r"'budget_scale': expected a finite number > 0, got nan"),
+    ({"budget_scale": 0}, r"'budget_scale': expected a finite number > 0, got 0"),
 ])
 def test_bad_names_are_refused_with_the_allowed_values(over, pattern):
     with pytest.raises(ConfigError, match=pattern):
