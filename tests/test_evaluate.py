@@ -5,6 +5,7 @@ import json
 import re
 import subprocess
 import sys
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -14,8 +15,30 @@ from rp2b.cost import CostModel
 from rp2b.maps import get_map
 
 
-def _evaluate(*args, stdin: bytes | None = None):
-    return subprocess.run([sys.executable, "-m", "rp2b", "evaluate", *args], input=stdin, capture_output=True)
+@dataclass
+class Result:
+    returncode: int
+    stdout: bytes
+    stderr: bytes
+
+
+def _evaluate(*args, stdin: bytes | None = None) -> Result:
+    """``python -m rp2b evaluate ARGS`` in this process (the kernels stay loaded), with its
+    standard streams as bytes; the end-to-end subprocess runs are in the first tests."""
+    streams = {k: io.TextIOWrapper(io.BytesIO(stdin if k == "stdin" and stdin else b""), encoding="utf-8")
+               for k in ("stdin", "stdout", "stderr")}
+    saved = {k: getattr(sys, k) for k in streams}
+    try:
+        for k, v in streams.items():
+            setattr(sys, k, v)
+        code = main(["evaluate", *args])
+        for k in ("stdout", "stderr"):
+            streams[k].flush()
+        out, err = (streams[k].buffer.getvalue() for k in ("stdout", "stderr"))
+    finally:
+        for k, v in saved.items():
+            setattr(sys, k, v)
+    return Result(code, out, err)
 
 
 def _entries():
