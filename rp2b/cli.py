@@ -111,7 +111,9 @@ def cmd_planners(args) -> int:
     print(f"{'name':<10}{'aliases':<19}{'family':<15}{'kind':<10}reference")
     for r in rows:
         print(f"{r['name']:<10}{', '.join(r['aliases']):<19}{r['family']:<15}{r['kind']:<10}{r['reference']}")
-    print("(names are accepted in any case; A* and RRT* need quotes in a shell, their aliases do not)")
+    starred = " and ".join(r["name"] for r in rows if r["aliases"])
+    print(f"(names are accepted in any case; {starred} need quotes in a shell, their aliases do not)"
+          if starred else "(names are accepted in any case)")
     return 0
 
 
