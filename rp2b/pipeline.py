@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -163,7 +164,7 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     runs = int(config.get("runs", 1))
     budget_scale = config.get("budget_scale", 1.0)
     # the schema's bounds let NaN through (every comparison with NaN is false)
-    if isinstance(budget_scale, bool) or not isinstance(budget_scale, (int, float)) \
+    if isinstance(budget_scale, bool) or not isinstance(budget_scale, numbers.Real) \
             or not math.isfinite(budget_scale) or budget_scale <= 0:
         raise ConfigError(f"config key 'budget_scale': expected a finite number > 0, got {budget_scale!r}")
     per_job_cfg = config.get("maps_per_job", 1)

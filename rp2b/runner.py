@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import numbers
 import platform
 import sys
 import time
@@ -54,7 +55,7 @@ def run(planner: str, map_: str | Map, seed: int, *, budget_scale: float = 1.0,
     Unknown planners, maps or settings raise before anything runs; errors
     inside the planner's search become a failed record.
     """
-    if isinstance(budget_scale, bool) or not isinstance(budget_scale, (int, float)) \
+    if isinstance(budget_scale, bool) or not isinstance(budget_scale, numbers.Real) \
             or not math.isfinite(budget_scale) or budget_scale <= 0:
         raise ValueError(f"budget_scale: expected a finite number > 0, got {budget_scale!r}")
     m = get_map(map_)
