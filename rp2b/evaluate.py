@@ -26,8 +26,9 @@ The work is done per group of entries that share (map, waypoint count,
 spline points, beta): the group's waypoints become one numpy array, checked
 with numpy and scored in one call of the batch kernel. The per-entry checks
 in Python are only the cheap ones (fields, map id, options); the exact
-per-coordinate check (:func:`_check_waypoints`) runs only on entries whose
-group did not convert cleanly, to name the culprit.
+per-coordinate check (:func:`_check_waypoints`) runs on every entry only when
+the text may hold a JSON boolean, and otherwise on the entries of a group
+that did not convert cleanly, to name the culprit (docs/evaluate.md).
 """
 from __future__ import annotations
 
