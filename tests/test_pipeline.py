@@ -56,6 +56,8 @@ def _base(**over):
     ({"maps": ["M1", "M77"]}, r"'maps': unknown value\(s\) M77; allowed: M1, M2"),
     ({"planner_settings": {"DE": {"nope": 1}}}, r"'planner_settings.DE': .*unknown setting\(s\) nope; valid:"),
     ({"planner_settings": {"XX": {}}}, r"'planner_settings': unknown value\(s\) XX"),
+    ({"budget_scale": float("nan")}, r"'budget_scale': expected a finite number > 0, got nan"),
+    ({"budget_scale": 0}, r"'budget_scale': expected a finite number > 0, got 0"),
 ])
 def test_bad_names_are_refused_with_the_allowed_values(over, pattern):
     with pytest.raises(ConfigError, match=pattern):
@@ -207,3 +209,39 @@ def test_rl_study_jobs_share_seeds_and_check_their_names():
         {"name": "MODE", "planner": "MODE"}, {"name": "q", "planner": "QSMODE", "settings": {"q_init": "maybe"}}]}})
     with pytest.raises(ConfigError, match="q_init"):
         resolve(badset)
+
+
+def test_config_accepts_aliases_and_any_case_and_keeps_the_registered_names():
+    exp = resolve(_base(planners=["astar", "rrt_star", "de", "DQSMODE", "mode"],
+                        exclude_planners=["Mode"],
+                        planner_settings={"de": {"CR": 0.8}, "a_star": {}},
+                        maps_per_job={"default": 1, "Astar": 5},
+                        suites={"classical": {"algorithms": ["astar", "RRTstar", "dqsmode"], "reference": "dqsmode"}},
+                        report={"violin_exclude": ["bas"]}))
+    assert exp.planners == ["A*", "RRT*", "DE", "DQSMODE"]
+    main = [j for j in exp.jobs if j.study == "main"]
+    assert {j.planner for j in main} == {"A*", "RRT*", "DE", "DQSMODE"}
+    assert {j.slug for j in main if j.planner == "A*"} == {"Astar"}
+    assert all(j.settings == {"CR": 0.8} for j in main if j.planner == "DE")
+    assert len([j for j in main if j.planner == "A*"]) == 1  # maps_per_job 5 for A*: one job over the five maps
+    assert exp.suites["classical"] == {"algorithms": ["A*", "RRT*", "DQSMODE"], "reference": "DQSMODE"}
+    assert exp.suites["violin_exclude"] == ["BAS"]
+    with pytest.raises(ConfigError, match=r"'planner_settings': 'de' names DE, which is already given"):
+        resolve(_base(planner_settings={"DE": {}, "de": {}}))
+
+
+def test_run_job_with_an_alias_seeds_and_records_as_the_registered_name(tmp_path):
+    from rp2b.batch import run_job
+    from rp2b.maps import get_map
+    from rp2b.runner import derive_seed
+    recs = run_job("astar", [get_map("M3")], [0], run_dir=tmp_path / "runs", out=tmp_path / "out.json",
+                   log=open(os.devnull, "w"))
+    assert recs[0]["planner"] == "A*" and recs[0]["status"] == "ok"
+    assert recs[0]["seed"] == derive_seed(0, "A*", "M3", 0)
+
+
+def test_snakemake_takes_an_alias_in_the_config_and_plans_the_registered_name(tmp_path):
+    cfg = _config(tmp_path, planners=["testrandom"], maps=["M1"], runs=1)
+    r = _snakemake(tmp_path, cfg, "-n", "results/ptest/runs.parquet", check=False)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "results/ptest/jobs/main/TestRandom/M1.json" in r.stdout + r.stderr
