@@ -1,7 +1,14 @@
 """Success rate and best number of waypoints per map of the six classical
-planners over 5 seeds, beside the paper's Table 3.
+planners over 5 seeds, beside the paper's Table 3, and on how many of the 50
+maps each planner's success agrees with Table 3.
 
-    python scripts/classical_table.py [--runs 5] [--out docs/classical_table.md]
+    python scripts/classical_table.py [--runs 5] [--out docs/classical_table.md] [--no-variants]
+
+Agreement on a map: both succeed in at least one run, or both fail in every
+run. After the main table come the same counts for the options measured
+against it (``VARIANTS``: APF with random walks, RRT/RRT* with OMPL's path
+simplification, the plan-less DWA), with the mean best number of waypoints,
+its mean distance to the paper's, and the mean median cost.
 
 Seeds come from ``rp2b.runner.derive_seed(base_seed, planner, map, run)``.
 Writes a Markdown table (ours / paper per cell) and a CSV next to it, and
@@ -19,6 +26,14 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 CLASSICAL = ("A*", "Dijkstra", "RRT", "RRT*", "APF", "DWA")
+#: (label, planner, settings) of the options compared with Table 3 beside the defaults
+VARIANTS = (
+    ("RRT, simplify=false", "RRT", {"simplify": False}),
+    ("RRT*, simplify=false", "RRT*", {"simplify": False}),
+    ("APF, random_walks=5", "APF", {"random_walks": 5}),
+    ("APF, random_walks=20", "APF", {"random_walks": 20}),
+    ("DWA-noplan", "DWA-noplan", {}),
+)
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT.parent / "shared" / "paper" / "table3_success_waypoints.csv"
 
@@ -38,6 +53,34 @@ def insert_table(doc: Path, table: str) -> bool:
     return True
 
 
+def agrees(ours_successes: int, paper_rate: float) -> bool:
+    """Both succeed in at least one run, or both fail in every run."""
+    return (ours_successes > 0) == (paper_rate > 0)
+
+
+def summarise(runs_by_map: dict, paper: dict, name: str) -> dict:
+    """Agreement count, mean best waypoints, mean |ours - paper| best waypoints, mean median cost."""
+    agree, wp, dwp, cost, disagree = 0, [], [], [], []
+    for mid, res in runs_by_map.items():
+        ok = [r for r in res if r.success]
+        p = paper.get(mid, {})
+        prate = float(p.get(f"{name}_success_rate", "nan"))
+        if agrees(len(ok), prate):
+            agree += 1
+        else:
+            disagree.append(mid)
+        if ok:
+            best = min(r.n_waypoints for r in ok)
+            wp.append(best)
+            pw = p.get(f"{name}_best_waypoints")
+            if pw not in (None, "") and float(pw) > 0:
+                dwp.append(abs(best - float(pw)))
+        cost.append(sorted(r.cost for r in res)[len(res) // 2])
+    mean = lambda xs: sum(xs) / len(xs) if xs else float("nan")  # noqa: E731
+    return {"agree": agree, "disagree": disagree, "mean_wp": mean(wp), "mean_wp_gap": mean(dwp),
+            "mean_median_cost": mean(cost)}
+
+
 def main(argv=None) -> int:
     from rp2b.maps import map_ids
     from rp2b.runner import derive_seed, run
@@ -49,6 +92,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "docs" / "classical_table.md"))
     ap.add_argument("--doc", default=str(ROOT / "docs" / "classical.md"))
     ap.add_argument("--insert-only", action="store_true")
+    ap.add_argument("--no-variants", action="store_true", help="only the six planners' defaults")
     a = ap.parse_args(argv)
     if a.insert_only:
         print("inserted" if insert_table(Path(a.doc), Path(a.out).read_text()) else "markers not found")
@@ -57,11 +101,12 @@ def main(argv=None) -> int:
     if Path(a.paper).exists():
         with open(a.paper) as f:
             paper = {row["map"]: row for row in csv.DictReader(f)}
-    rows = []
+    rows, runs = [], {n: {} for n in CLASSICAL}
     for mid in map_ids():
         row = {"map": mid}
         for name in CLASSICAL:
             res = [run(name, mid, derive_seed(a.base_seed, name, mid, i)) for i in range(a.runs)]
+            runs[name][mid] = res
             ok = [r for r in res if r.success]
             row[f"{name}_success_rate"] = 100.0 * len(ok) / len(res)
             row[f"{name}_best_waypoints"] = min(r.n_waypoints for r in ok) if ok else 0
@@ -69,6 +114,15 @@ def main(argv=None) -> int:
         rows.append(row)
         print(mid, " ".join(f"{n}:{row[f'{n}_success_rate']:.0f}/{row[f'{n}_best_waypoints']}" for n in CLASSICAL),
               flush=True)
+    summary = {n: summarise(runs[n], paper, n) for n in CLASSICAL}
+    variants = []
+    if not a.no_variants:
+        for label, name, settings in VARIANTS:
+            vr = {mid: [run(name, mid, derive_seed(a.base_seed, name, mid, i), settings=settings)
+                        for i in range(a.runs)] for mid in map_ids()}
+            base = name if name in CLASSICAL else "DWA"  # the plan-less DWA is compared with the paper's DWA
+            variants.append((label, summarise(vr, paper, base)))
+            print(label, variants[-1][1], flush=True)
     out = Path(a.out)
     with open(out.with_suffix(".csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -87,6 +141,21 @@ def main(argv=None) -> int:
     pmean = [sum(float(paper[r["map"]][f"{n}_success_rate"]) for r in rows) / len(rows) if paper else float("nan")
              for n in CLASSICAL]
     lines.append("| mean | " + " | ".join(f"{x:.1f} / {y:.1f}" for x, y in zip(mean, pmean)) + " |" + " |" * len(CLASSICAL))
+    lines += ["", f"Agreement with Table 3 (maps of 50 where both succeed in at least one run or both fail in "
+              f"every run; {a.runs} seeds), mean best waypoints of the maps solved, mean |ours - paper| best "
+              "waypoints, mean median cost:", "",
+              "| planner | settings | agree | disagree on | mean best wp | mean wp gap to paper | mean median cost |",
+              "|---|---|---|---|---|---|---|"]
+    for name in CLASSICAL:
+        q = summary[name]
+        lines.append(f"| {name} | default | {q['agree']} | {', '.join(q['disagree']) or '-'} | {q['mean_wp']:.1f} "
+                     f"| {q['mean_wp_gap']:.1f} | {q['mean_median_cost']:.3f} |")
+    for label, q in variants:
+        name, _, opt = label.partition(", ")
+        lines.append(f"| {name} | {opt or 'default'} | {q['agree']} | {', '.join(q['disagree']) or '-'} "
+                     f"| {q['mean_wp']:.1f} | {q['mean_wp_gap']:.1f} | {q['mean_median_cost']:.3f} |")
+    for name in CLASSICAL:
+        print(f"{name}: agrees with Table 3 on {summary[name]['agree']} of {len(rows)} maps")
     out.write_text("\n".join(lines) + "\n")
     insert_table(Path(a.doc), out.read_text())
     print("wrote", out)

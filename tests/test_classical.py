@@ -1,4 +1,4 @@
-"""The six classical planners: A*, Dijkstra, RRT, RRT*, APF, DWA."""
+"""The six classical planners: A*, Dijkstra, RRT, RRT*, APF, DWA (and the plan-less DWA-noplan)."""
 from __future__ import annotations
 
 import math
@@ -139,7 +139,7 @@ def test_sampling_planners_collision_free_on_all_maps():
     for name in ("RRT", "RRT*"):
         reached = 0
         for mid in map_ids():
-            r = run(name, mid, 11)
+            r = run(name, mid, 11, settings={"simplify": False})
             assert r.status == "ok", r.error
             # every tree path is collision free, whether it reached the goal or not
             assert own_violation(r, mid) == 0.0, (name, mid)
@@ -190,26 +190,118 @@ def test_apf_reaches_a_goal_without_obstacles_in_straight_steps():
     assert r.length == pytest.approx(math.dist(get_map("M1").start, get_map("M1").goal), rel=1e-6)
 
 
-def test_dwa_at_its_cap_is_a_recorded_failure():
-    r = run("DWA", "M1", 0, settings={"max_iterations": 5})
+@pytest.mark.parametrize("name", ["DWA", "DWA-noplan"])
+def test_dwa_at_its_cap_is_a_recorded_failure(name):
+    r = run(name, "M1", 0, settings={"max_iterations": 5})
     assert r.status == "ok" and not r.success and r.iterations == 5
     assert r.info["stop_reason"] == "iteration_cap" and len(r.path) == 6
 
 
-def test_dwa_without_admissible_velocity_is_a_recorded_failure():
+def test_dwa_noplan_without_admissible_velocity_is_a_recorded_failure():
     # the start sits in a slot 0.06 wide between two long walls: every point
     # the robot can reach in one step is within the 0.05 margin of a wall
     walls = (Rectangle((0.0, 0.08), 6.0, 0.1), Rectangle((0.0, -0.08), 6.0, 0.1))
     m = Map("NA", "narrow_passage", (0.0, 0.0), (0.0, 5.0), walls, BOUNDS)
-    r = run("DWA", m, 0)
+    r = run("DWA-noplan", m, 0)
     assert r.status == "ok" and not r.success
     assert r.info["stop_reason"] == "no_admissible_velocity"
     assert r.iterations == 0 and len(r.path) == 1 and own_violation(r, m) == 0.0
 
 
-def test_dwa_paths_are_collision_free_where_it_moves():
-    for mid in ("M5", "M26", "M40"):
-        r = run("DWA", mid, 0, settings={"max_iterations": 300})
+def test_dwa_noplan_is_registered_and_stops_at_the_first_obstacle_where_dwa_follows_its_plan():
+    assert get_planner("DWA-noplan").family == "classical" and "DWA-noplan" in planner_names("classical")
+    # M2: one circle on the start-goal line
+    lone, planned = run("DWA-noplan", "M2", 0), run("DWA", "M2", 0)
+    assert not lone.success and planned.success and planned.violation == 0.0
+    assert planned.info["stop_reason"] == "goal" and np.allclose(planned.path[-1], get_map("M2").goal)
+
+
+def test_dwa_paths_are_collision_free_on_all_maps():
+    from baselines.classical.dwa import STOP_REASONS
+    reached = 0
+    for mid in map_ids():
+        r = run("DWA", mid, 0)
+        assert r.status == "ok", (mid, r.error)
         assert own_violation(r, mid) == 0.0, mid
+        assert r.info["stop_reason"] in STOP_REASONS and r.success == (r.info["stop_reason"] == "goal")
         steps = np.linalg.norm(np.diff(r.path, axis=0), axis=1)
-        assert steps.max() <= 0.1 + 1e-9
+        assert (steps <= 0.1 + 1e-9).all(), mid  # v_max dt
+        reached += r.success
+    assert reached >= 40
+
+
+def _corridor_map(width):
+    """Start and goal on either side of a wall with one gap of the given width at x = 0."""
+    half = width / 2
+    walls = (Rectangle((-5.0 - half, 0.0), 10.0, 0.4), Rectangle((5.0 + half, 0.0), 10.0, 0.4))
+    return Map(f"gap{width}", "narrow_passage", (0.0, -3.0), (0.0, 3.0), walls, BOUNDS)
+
+
+def test_dwa_passes_a_gap_wider_than_its_diameter_and_not_a_narrower_one():
+    wide, narrow = _corridor_map(1.0), _corridor_map(0.5)  # robot radius 0.3: diameter 0.6
+    r = run("DWA", wide, 0)
+    assert r.success and own_violation(r, wide) == 0.0
+    q = run("DWA", narrow, 0)
+    assert not q.success and q.status == "ok" and own_violation(q, narrow) == 0.0
+    # the inflated global grid has no plan through the gap, or the local planner finds no valid trajectory
+    assert q.info["stop_reason"] in ("no_global_plan", "no_valid_trajectory")
+    # a smaller robot fits through the same gap
+    assert run("DWA", narrow, 0, settings={"robot_radius": 0.15, "plan_clearance": 0.15}).success
+
+
+def test_dwa_rejects_a_radius_that_cannot_guarantee_collision_free_steps():
+    from rp2b.planner import SettingsError
+    with pytest.raises(SettingsError, match="robot_radius"):
+        run("DWA", "M2", 0, settings={"robot_radius": 0.04})
+
+
+def test_dwa_wavefront_is_the_4_connected_cell_distance_around_obstacles():
+    from baselines.classical._dwa_local import wavefront
+    obstacle = np.zeros((7, 9), dtype=bool)
+    obstacle[1:6, 4] = True  # a wall at column 4, open at rows 0 and 6
+    d = wavefront(obstacle, 0, 0, 9, 7, np.array([[0, 3]], dtype=np.int64))
+    assert d[3, 0] == 0 and d[3, 3] == 3
+    # around the wall through row 0: (0,3) -> (0,0) 3 steps, -> (8,0) 8 steps, -> (8,3) 3 steps
+    assert d[3, 8] == 14 and d[0, 4] == 7
+    assert (d[1:6, 4] == -1).all()
+    # a window: the same distances, shifted
+    w = wavefront(obstacle, 2, 0, 7, 7, np.array([[2, 3]], dtype=np.int64))
+    assert w[3, 0] == 0 and w[3, 6] == 12
+
+
+def test_dwa_is_deterministic():
+    a, b = run("DWA", "M16", 0), run("DWA", "M16", 5)
+    assert np.array_equal(a.path, b.path) and a.cost == b.cost
+
+
+def test_apf_random_walk_escapes_the_local_minimum_of_m2_and_is_seeded():
+    # M2: the circle sits on the start-goal line; the deterministic field stops in front of it
+    assert not run("APF", "M2", 0).success
+    a = run("APF", "M2", 1, settings={"random_walks": 5})
+    assert a.success and a.violation == 0.0 and a.info["random_walks"] >= 1
+    b = run("APF", "M2", 1, settings={"random_walks": 5})
+    assert np.array_equal(a.path, b.path)
+    c = run("APF", "M2", 2, settings={"random_walks": 5})
+    assert not np.array_equal(a.path, c.path)
+    # walk steps have the walk length, descent steps the field step
+    steps = np.linalg.norm(np.diff(a.path, axis=0), axis=1)
+    assert steps.max() <= 0.05 + 1e-12 and np.isclose(steps, 0.05).sum() >= 1
+
+
+def test_apf_random_walks_are_bounded_by_their_number():
+    m = Map("LM", "single_obstacle", (0.0, -5.0), (0.0, 5.0), (Rectangle((0.0, 0.0), 19.0, 1.0),), BOUNDS)
+    r = run("APF", m, 0, settings={"random_walks": 3, "walk_steps": 50})
+    assert not r.success and r.info["random_walks"] == 3 and own_violation(r, m) == 0.0
+
+
+@pytest.mark.parametrize("name", ["RRT", "RRT*"])
+def test_simplified_sampling_paths_are_shorter_with_fewer_waypoints(name):
+    for mid in ("M16", "M40", "M47"):
+        raw = run(name, mid, 7, settings={"simplify": False})
+        simple = run(name, mid, 7)  # the default simplifies
+        assert simple.settings["simplify"] and simple.info["simplified"]
+        assert raw.success and simple.success and simple.violation == 0.0
+        assert simple.n_waypoints < raw.n_waypoints
+        assert simple.length <= raw.length + 1e-9
+        # the same tree: simplification starts from the raw path
+        assert simple.info["tree_path_states"] == raw.info["tree_path_states"]

@@ -65,7 +65,11 @@ def plan_rrt(m: Map, settings: dict, rng: np.random.Generator, star: bool) -> tu
     """One RRT (``star=False``) or RRT* run on map ``m``.
 
     Settings used: ``range``, ``goal_bias``, ``goal_tolerance``,
-    ``max_iterations``, ``patience`` and, for RRT*, ``rewire_factor``.
+    ``max_iterations``, ``patience``, ``simplify`` and, for RRT*,
+    ``rewire_factor``. With ``simplify`` an exact solution is simplified
+    as OMPL's ``SimpleSetup::simplifySolution`` does
+    (``PathSimplifier::simplifyMax``: reduceVertices, shortcutting,
+    collapseCloseVertices, smoothBSpline), every motion checked exactly.
     Iterations are planner iterations (one sample each). RRT stops at its
     first solution; RRT* stops when the best path cost has not improved for
     ``patience`` successive iterations after the first solution, or at the
@@ -139,8 +143,14 @@ def plan_rrt(m: Map, settings: dict, rng: np.random.Generator, star: bool) -> tu
         planner.solve(ob.PlannerTerminationCondition(done))
         exact = bool(pdef.hasExactSolution())
         pts = np.empty((0, 2))
+        raw_states = 0
         if pdef.hasSolution():
             path = pdef.getSolutionPath()
+            raw_states = int(path.getStateCount())
+            if exact and settings.get("simplify", False):
+                # OMPL's simplifySolution: vertex reduction, shortcutting, B-spline smoothing, with
+                # every new motion checked by the exact motion validator
+                og.PathSimplifier(si).simplifyMax(path)
             pts = np.array([[s[0], s[1]] for s in path.getStates()], dtype=float)
         if len(pts) == 0:
             pts = np.asarray(m.start, dtype=float)[None]
@@ -153,7 +163,7 @@ def plan_rrt(m: Map, settings: dict, rng: np.random.Generator, star: bool) -> tu
         iterations = int(state["it"])
         info = {"stop_reason": state["reason"], "first_solution_iteration": state["first"],
                 "motion_checks": int(mv.calls), "ompl_seed": seed,
-                "tree_path_states": int(len(pts))}
+                "tree_path_states": raw_states, "simplified": bool(exact and settings.get("simplify", False))}
         if star:
             info["improvements"] = int(state["improvements"])
             info["best_tree_cost"] = state["best"] if math.isfinite(state["best"]) else None

@@ -28,7 +28,9 @@ The path follows the total force with a fixed step: q <- q + dt F/|F|
 - when the next step would leave the map bounds;
 - at the cap of 50000 steps.
 Every ending but the first is a recorded failure with the partial path.
-The planner is deterministic (the generator is not used).
+Without random walks (the default) the planner is deterministic (the generator
+is not used); with ``random_walks`` > 0 a local minimum starts a random walk
+(Barraquand & Latombe 1991, IJRR 10(6):628), seeded from the run's generator.
 """
 from __future__ import annotations
 
@@ -74,15 +76,48 @@ def apf_force(x, y, gx, gy, circles, rects, k_att, k_rep, rho0, n, d, ux, uy):
 
 
 @njit(cache=True)
+def _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter):
+    """A random walk of ``walk_steps`` collision-free steps from (x, y), appended to pts."""
+    for _ in range(walk_steps):
+        if it >= max_iter:
+            break
+        for _try in range(20):
+            a = 2.0 * math.pi * np.random.random()
+            nx_ = x + walk_step * math.cos(a)
+            ny_ = y + walk_step * math.sin(a)
+            if bounds[0] <= nx_ <= bounds[1] and bounds[2] <= ny_ <= bounds[3] \
+                    and segment_free(x, y, nx_, ny_, circles, rects):
+                x, y = nx_, ny_
+                pts[k, 0] = x
+                pts[k, 1] = y
+                k += 1
+                break
+        it += 1
+    return k, it, x, y
+
+
+@njit(cache=True)
 def apf_run(sx, sy, gx, gy, circles, rects, bounds, step, k_att, k_rep, rho0, n, max_iter,
-            force_tol, progress_window, progress_tol, revisit_radius, revisit_lag, revisit_window, revisit_limit):
-    """Follow the field from (sx, sy). Returns (points (k, 2), status, steps)
-    with status an index into STOP_REASONS."""
+            force_tol, progress_window, progress_tol, revisit_radius, revisit_lag, revisit_window, revisit_limit,
+            max_walks=0, walk_steps=0, walk_step=0.0, seed=0):
+    """Follow the field from (sx, sy). Returns (points (k, 2), status, steps, walks)
+    with status an index into STOP_REASONS.
+
+    With ``max_walks`` > 0, a local minimum or an oscillation starts a random
+    walk instead of ending the run (Barraquand & Latombe 1991): ``walk_steps``
+    steps of length ``walk_step`` in uniformly random directions (a step that
+    would collide or leave the map is drawn again, up to 20 times, else
+    skipped), then the descent resumes; the run fails at the next local
+    minimum after ``max_walks`` walks. Walk steps count as iterations. The
+    walk directions come from numba's generator seeded with ``seed``."""
+    if max_walks > 0:
+        np.random.seed(seed)
+    walks = 0
     nob = circles.shape[0] + rects.shape[0]
     d = np.empty(nob)
     ux = np.empty(nob)
     uy = np.empty(nob)
-    pts = np.empty((max_iter + 2, 2))
+    pts = np.empty((max_iter + 2 + max_walks * walk_steps, 2))
     pts[0, 0] = sx
     pts[0, 1] = sy
     k = 1
@@ -108,6 +143,13 @@ def apf_run(sx, sy, gx, gy, circles, rects, bounds, step, k_att, k_rep, rho0, n,
         fx, fy = apf_force(x, y, gx, gy, circles, rects, k_att, k_rep, rho0, n, d, ux, uy)
         fn = math.sqrt(fx * fx + fy * fy)
         if fn < force_tol:
+            if walks < max_walks:
+                k, it, x, y = _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter)
+                walks += 1
+                best = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
+                best_at = it
+                revisits = 0
+                continue
             status = 2
             break
         nx_ = x + step * fx / fn
@@ -131,6 +173,13 @@ def apf_run(sx, sy, gx, gy, circles, rects, bounds, step, k_att, k_rep, rho0, n,
                 break
         k += 1
         if revisits >= revisit_limit:
+            if walks < max_walks:
+                k, it, x, y = _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter)
+                walks += 1
+                best = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
+                best_at = it
+                revisits = 0
+                continue
             status = 3
             break
         # local minimum: no progress towards the goal over a window
@@ -139,9 +188,16 @@ def apf_run(sx, sy, gx, gy, circles, rects, bounds, step, k_att, k_rep, rho0, n,
             best = rg
             best_at = it
         elif it - best_at >= progress_window:
+            if walks < max_walks:
+                k, it, x, y = _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter)
+                walks += 1
+                best = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
+                best_at = it
+                revisits = 0
+                continue
             status = 2
             break
-    return pts[:k].copy(), status, it
+    return pts[:k].copy(), status, it, walks
 
 
 @register
@@ -165,6 +221,10 @@ class APF(Planner):
         "revisit_lag": 10,        # a point must be this many steps old to count as a revisit
         "revisit_window": 500,    # ... and at most this old
         "revisit_limit": 20,      # revisits that make an oscillation
+        # randomized escape from local minima (Barraquand & Latombe 1991), off by default (docs/classical.md)
+        "random_walks": 0,        # walks allowed per run (0: deterministic APF, a local minimum ends the run)
+        "walk_steps": 200,        # steps per walk
+        "walk_step": 0.05,        # m: length of a walk step
     }
 
     def solve(self, problem: Problem, rng: np.random.Generator) -> PolylinePlan:
@@ -173,15 +233,17 @@ class APF(Planner):
         circles, rects = obstacle_arrays(m)
         b = m.bounds
         bounds = np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
-        pts, status, steps = apf_run(float(m.start[0]), float(m.start[1]), float(m.goal[0]), float(m.goal[1]),
+        pts, status, steps, walks = apf_run(float(m.start[0]), float(m.start[1]), float(m.goal[0]), float(m.goal[1]),
                                      circles, rects, bounds, s["step"], s["k_att"], s["k_rep"], s["rho0"],
                                      s["goal_exponent"], s["max_iterations"], s["force_tol"],
                                      s["progress_window"], s["progress_tol"], s["revisit_radius"],
-                                     s["revisit_lag"], s["revisit_window"], s["revisit_limit"])
+                                     s["revisit_lag"], s["revisit_window"], s["revisit_limit"],
+                                     s["random_walks"], s["walk_steps"], s["walk_step"],
+                                     int(rng.integers(0, 2**31 - 1)) if s["random_walks"] > 0 else 0)
         self.iterations = int(steps)
         reason = STOP_REASONS[status]
         last = pts[-1]
-        info = {"stop_reason": reason,
+        info = {"stop_reason": reason, "random_walks": int(walks),
                 "final_goal_distance": float(math.hypot(m.goal[0] - last[0], m.goal[1] - last[1]))}
         self.info.update(info)
         return PolylinePlan(pts, status == 0, int(steps), info)

@@ -1,39 +1,53 @@
-"""Dynamic window approach (Fox, Burgard and Thrun 1997; paper Table 1).
+"""Dynamic window approach behind a global plan, as ROS's move_base runs it (paper Table 1).
 
 Fox, Burgard and Thrun (1997), "The dynamic window approach to collision
-avoidance", IEEE Robotics & Automation Magazine 4(1):23-33. A unicycle
-robot (x, y, theta, v, omega), a point, starts at the map's start facing
-the goal at rest. Every control step (dt = 0.1 s):
+avoidance", IEEE Robotics & Automation Magazine 4(1):23-33, used the way
+mobile robots run it: a global planner makes a plan and the DWA local
+planner follows it (ROS navigation: move_base with dwa_local_planner,
+Marder-Eppstein et al. 2010, "The Office Marathon", ICRA). The robot is a
+unicycle (x, y, theta, v, omega) of inscribed radius ``robot_radius``, at rest
+at the start, facing the goal.
 
-1. the dynamic window: the velocities (v, omega) reachable within dt under
-   the acceleration limits, intersected with v in [-0.5, 1] and omega in
-   [-pi/4, pi/4] (Table 1), sampled on the lattices v = 0.01 k and
-   omega = 0.1 k (Table 1's resolutions);
-2. each sample's trajectory over the prediction horizon (constant (v, omega),
-   Euler steps of dt), all samples at once with numpy;
-3. admissible samples (Fox et al. Sect. 4.1): the first step is clear and
-   the robot can stop before the first predicted collision,
-   |v| <= sqrt(2 dist(v, omega) a_v), with dist the distance travelled to
-   the last clear point (or the horizon's length when all of it is clear). A predicted point is clear when its distance to
-   every obstacle exceeds ``margin``; with margin = v_max dt / 2 every
-   executed straight step between two clear points is exactly collision
-   free (each point of a step of length <= v_max dt lies within margin of
-   an end);
-4. the objective G = alpha heading + beta dist + gamma velocity (Fox et al.
-   Eq. 7): heading = 1 - |angle between the final heading and the bearing
-   of the goal| / pi at the end of the horizon; dist = Fox's distance to the
-   first obstacle on the trajectory (the arc length travelled up to the
-   first blocked point, ``clearance_cap`` when the horizon is free), scaled
-   by the cap; velocity = v / v_max. ``normalise=True`` scales each term to
-   [0, 1] over the admissible samples instead (Fox et al.); the weights and
-   the scaling are our choice (docs/classical.md);
-5. the best sample's first step is executed; a robot at rest that would
-   stay at rest turns in place as fast as the window allows instead
-   (recovery rotation).
+1. Global plan: our A* (:class:`.astar.AStar`, 8-connected 0.15 grid, the
+   same search) from the robot to the goal, densified to the costmap
+   resolution.
+2. Every control step (dt = 0.1 s, Table 1), as dwa_local_planner does:
+   - the plan is pruned up to its first point within ``prune_distance`` of
+     the robot; the local plan is the pruned plan up to its first point
+     farther than half the local window; the **local goal is the last point
+     of the local plan**, i.e. the furthest point of the plan inside the
+     window;
+   - three wavefronts over the window (:func:`._dwa_local.wavefront`): the
+     cell distance to the local plan, to the local goal, and to the local
+     goal pushed ``forward_point_distance`` further (the goal-front target);
+   - the dynamic window: v in [-0.5, 1] and omega in [-pi/4, pi/4]
+     (Table 1) within one control step of the current velocity under the
+     acceleration limits, on the lattices v = 0.01 k, omega = 0.1 k
+     (Table 1's resolutions); samples slower than both ``min_trans_vel`` and
+     ``min_rot_vel`` are skipped;
+   - each sample is simulated over ``sim_time`` and scored
+     (:func:`._dwa_local.score_samples`): cost = path_distance_bias * res *
+     (cells from the endpoint to the plan) + goal_distance_bias * res *
+     (cells to the local goal) + occdist_scale * (largest inflation cost
+     along the trajectory) + the same two distances for the point
+     ``forward_point_distance`` ahead (alignment, switched off within that
+     distance of the local goal; goal front); a trajectory closer than the
+     robot radius to an obstacle, or ending on an unreachable cell, is
+     rejected; the oscillation flags of dwa_local_planner forbid reversing
+     the direction of motion or of turning until the robot has moved
+     ``oscillation_reset_dist``;
+   - the cheapest sample's first step is executed (an exact segment test
+     confirms it is collision free).
+3. When no sample is valid the robot stops and the global plan is made again
+   from where it stands (move_base's reaction); when that still leaves no
+   valid sample at rest, the run ends (``no_valid_trajectory``): the robot
+   cannot move without coming closer than its radius to an obstacle, e.g.
+   in a passage narrower than its diameter.
 
 The run ends at the goal (within ``goal_tolerance``; the goal itself is the
-last point), with no admissible velocity (failure), or after 1000 steps
-(failure). Deterministic (the generator is not used).
+last point), with ``no_valid_trajectory`` or after 1000 steps. Deterministic
+(the generator is not used). Every number not in Table 1 and the reason for
+it: docs/classical.md.
 """
 from __future__ import annotations
 
@@ -41,11 +55,16 @@ import math
 
 import numpy as np
 
-from rp2b.planner import Planner, PolylinePlan
+from rp2b.grid import OccupancyGrid, rasterize
+from rp2b.planner import Planner, PolylinePlan, SettingsError
 from rp2b.problem import Problem
 from rp2b.registry import register
 
+from ._dwa_local import clearance_grid, score_samples, wavefront
 from ._geometry import obstacle_arrays, segment_free
+from ._gridsearch import search_grid
+
+STOP_REASONS = ("goal", "goal_blocked", "no_valid_trajectory", "iteration_cap", "collision", "no_global_plan")
 
 
 def _lattice(lo: float, hi: float, res: float) -> np.ndarray:
@@ -54,22 +73,24 @@ def _lattice(lo: float, hi: float, res: float) -> np.ndarray:
     return np.arange(k0, k1 + 1) * res
 
 
-def _min_distance(X: np.ndarray, Y: np.ndarray, circles: np.ndarray, rects: np.ndarray) -> np.ndarray:
-    """Smallest distance from each point (X, Y arrays) to an obstacle (0 inside); +inf without obstacles."""
-    D = np.full(X.shape, np.inf)
-    if len(circles):
-        dc = np.hypot(X[..., None] - circles[:, 0], Y[..., None] - circles[:, 1]) - circles[:, 2]
-        D = np.minimum(D, dc.min(axis=-1))
-    if len(rects):
-        dx = np.maximum(np.maximum(rects[:, 0] - X[..., None], X[..., None] - rects[:, 1]), 0.0)
-        dy = np.maximum(np.maximum(rects[:, 2] - Y[..., None], Y[..., None] - rects[:, 3]), 0.0)
-        D = np.minimum(D, np.hypot(dx, dy).min(axis=-1))
-    return np.maximum(D, 0.0)
+def densify(points: np.ndarray, spacing: float) -> np.ndarray:
+    """The polyline with points inserted so that consecutive points are at most ``spacing`` apart."""
+    out = [points[:1]]
+    for a, b in zip(points[:-1], points[1:]):
+        n = max(int(math.ceil(float(np.hypot(*(b - a))) / spacing)), 1)
+        t = (np.arange(1, n + 1) / n)[:, None]
+        out.append(a + (b - a) * t)
+    return np.vstack(out)
 
 
-def _normalise(t: np.ndarray) -> np.ndarray:
-    lo, hi = t.min(), t.max()
-    return (t - lo) / (hi - lo) if hi > lo else np.zeros_like(t)
+def inflate(grid: OccupancyGrid, circles: np.ndarray, rects: np.ndarray, radius: float) -> OccupancyGrid:
+    """The grid with every cell whose centre is closer than ``radius`` to an obstacle occupied
+    (move_base's global costmap carries the robot's inflation, so the global plan keeps clear of it)."""
+    ny, nx = grid.shape
+    res = grid.resolution
+    ox, oy = grid.origin
+    clear = clearance_grid(circles, rects, ox - res / 2, oy - res / 2, res, nx, ny)
+    return OccupancyGrid(grid.origin, res, np.where(clear < radius, np.uint8(100), grid.data).astype(grid.data.dtype))
 
 
 @register
@@ -77,111 +98,179 @@ class DWA(Planner):
     name = "DWA"
     family = "classical"
     kind = "polyline"
-    reference = ("Fox, Burgard & Thrun 1997 (IEEE RAM 4:23); Kong & Cheng 2023; Chang et al. 2021; "
-                 "Reda et al. 2025, Table 1")
-    choices = {"clearance_term": ("arc", "min_distance")}
+    reference = ("Fox, Burgard & Thrun 1997 (IEEE RAM 4:23); ROS move_base + dwa_local_planner "
+                 "(Marder-Eppstein et al. 2010); Kong & Cheng 2023; Chang et al. 2021; Reda et al. 2025, Table 1")
     defaults = {
         "v_max": 1.0,               # m/s (Table 1)
         "v_min": -0.5,              # m/s (Table 1)
         "v_resolution": 0.01,       # (Table 1)
         "omega_max": math.pi / 4,   # rad/s (Table 1); omega_min = -omega_max
         "omega_resolution": 0.1,    # (Table 1)
-        "dt": 0.1,                  # s (Table 1)
+        "dt": 0.1,                  # s: control period and simulation step (Table 1)
         "max_iterations": 1000,     # control steps (Section 7 trial runs)
-        # open in the paper, our choices (docs/classical.md)
-        "accel_v": 1.0,             # m/s^2: window +-0.1 m/s, 21 speeds
-        "accel_omega": 5.0,         # rad/s^2: window +-0.5 rad/s, up to 11 turn rates
-        "predict_time": 3.0,        # s: prediction horizon (30 steps)
-        "heading_weight": 0.5,      # alpha (Fox et al. 1997 used 2 with normalise=True; see docs)
-        "clearance_weight": 0.5,    # beta (Fox: 0.2)
-        "velocity_weight": 1.0,     # gamma (Fox: 0.2)
-        "clearance_cap": 3.0,       # m: dist of a trajectory free over the horizon (v_max * predict_time)
-        "margin": 0.05,             # m: a point is clear beyond this distance (v_max * dt / 2)
-        "goal_tolerance": 0.1,      # m: the goal is reached within this distance
-        "clearance_term": "arc",    # "arc" (Fox's dist) or "min_distance"
-        "normalise": False,         # True: min-max normalise the terms over the window (Fox et al.)
-        "stuck_speed": 1e-3,        # m/s: at rest choosing rest -> turn in place (recovery)
+        # global plan: our A* (Table 1's grid)
+        "plan_resolution": 0.15,
+        "plan_clearance": 0.3,      # m: global grid cells whose centre is closer to an obstacle are occupied
+        # dwa_local_planner defaults (docs/classical.md cites them)
+        "path_distance_bias": 32.0,
+        "goal_distance_bias": 24.0,
+        "occdist_scale": 0.01,
+        "forward_point_distance": 0.325,  # m
+        "sim_time": 1.7,            # s: prediction horizon
+        "accel_v": 2.5,             # m/s^2 (acc_lim_x)
+        "accel_omega": 3.2,         # rad/s^2 (acc_lim_theta)
+        "min_trans_vel": 0.1,       # m/s: samples slower than this and than min_rot_vel are skipped
+        "min_rot_vel": 0.4,         # rad/s
+        "oscillation_reset_dist": 0.05,  # m
+        "prune_distance": 1.0,      # m: the plan is pruned up to its first point this close (base_local_planner)
+        "goal_tolerance": 0.1,      # m (xy_goal_tolerance)
+        # costmap (costmap_2d defaults; the local window of the navigation tutorial)
+        "costmap_resolution": 0.05,  # m
+        "local_window": 6.0,        # m: side of the rolling window
+        "inflation_radius": 0.55,   # m
+        "cost_scaling_factor": 10.0,
+        # the robot: open in the paper, our choice (docs/classical.md)
+        "robot_radius": 0.3,        # m: inscribed radius; no trajectory point may come closer to an obstacle
     }
+
+    def __init__(self, **settings):
+        super().__init__(**settings)
+        s = self.settings
+        if s["robot_radius"] <= max(s["v_max"], -s["v_min"]) * s["dt"] / 2:
+            # every point of a step between two points that clear the radius must stay collision free
+            raise SettingsError(f"planner {self.name}: setting 'robot_radius' must exceed v_max * dt / 2 = "
+                                f"{max(s['v_max'], -s['v_min']) * s['dt'] / 2:g} m, got {s['robot_radius']!r}")
+
+    def _plan(self, grid, x, y, goal, spacing):
+        r = search_grid(grid, (x, y), goal, 1.0, 10 ** 7)
+        if not r.reached:
+            return None
+        return densify(np.asarray(r.points, dtype=float), spacing)
 
     def solve(self, problem: Problem, rng: np.random.Generator) -> PolylinePlan:
         m = problem.map
         s = self.settings
         circles, rects = obstacle_arrays(m)
-        dt = s["dt"]
-        H = max(int(round(s["predict_time"] / dt)), 1)
         b = m.bounds
+        bounds = np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
+        res = s["costmap_resolution"]
+        nx = int(math.ceil((b.xmax - b.xmin) / res - 1e-9))
+        ny = int(math.ceil((b.ymax - b.ymin) / res - 1e-9))
+        obstacle = clearance_grid(circles, rects, b.xmin, b.ymin, res, nx, ny) < s["robot_radius"]
+        half = int(round(s["local_window"] / 2 / res))
+        grid = inflate(rasterize(m, s["plan_resolution"]), circles, rects, s["plan_clearance"])
+        dt = s["dt"]
+        H = max(int(round(s["sim_time"] / dt)), 1)
+        path_scale = s["path_distance_bias"] * res
+        goal_scale = s["goal_distance_bias"] * res
+        fpd = s["forward_point_distance"]
         gx, gy = m.goal
         x, y = m.start
         th = math.atan2(gy - y, gx - x)
         v = w = 0.0
         pts = [(x, y)]
-        reason = "iteration_cap"
-        reached = False
+        plan = self._plan(grid, x, y, m.goal, res)
+        p0 = 0
+        replans = 0
+        failed_at_rest = False
+        osc = np.zeros(4, dtype=np.bool_)  # forward only, backward only, positive turns only, negative only
+        prev = np.zeros(4, dtype=np.bool_)  # last command: forward, backward, turning positive, negative
+        osc_from = (x, y)
+        reason = "iteration_cap" if plan is not None else "no_global_plan"
         steps = 0
-        kk = np.arange(H)
-        n_adm = []
-        recoveries = 0
-        while steps < s["max_iterations"]:
+        n_valid = []
+        while plan is not None and steps < s["max_iterations"]:
             if math.hypot(gx - x, gy - y) <= s["goal_tolerance"]:
                 if segment_free(x, y, gx, gy, circles, rects):
                     pts.append((gx, gy))
-                    reached, reason = True, "goal"
+                    reason = "goal"
                 else:
                     reason = "goal_blocked"
                 break
-            vs = _lattice(max(s["v_min"], v - s["accel_v"] * dt), min(s["v_max"], v + s["accel_v"] * dt),
-                          s["v_resolution"])
-            ws = _lattice(max(-s["omega_max"], w - s["accel_omega"] * dt),
-                          min(s["omega_max"], w + s["accel_omega"] * dt), s["omega_resolution"])
-            V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
-            # trajectories: heading theta_k = th + W k dt drives step k
-            TH = th + W[:, None] * (kk[None, :] * dt)
-            X = x + np.cumsum(V[:, None] * np.cos(TH) * dt, axis=1)
-            Y = y + np.cumsum(V[:, None] * np.sin(TH) * dt, axis=1)
-            D = _min_distance(X, Y, circles, rects)
-            inside = (X >= b.xmin) & (X <= b.xmax) & (Y >= b.ymin) & (Y <= b.ymax)
-            blocked = (D <= s["margin"]) | ~inside
-            hit = blocked.any(axis=1)
-            first = np.where(hit, blocked.argmax(axis=1), H)  # index of the first blocked point
-            # Fox's dist(v, omega): length of the arc up to the obstacle, a large constant when free
-            dist = np.where(hit, np.abs(V) * first * dt, s["clearance_cap"])
-            adm = (first > 0) & (np.abs(V) <= np.sqrt(2.0 * dist * s["accel_v"]))
-            n_adm.append(int(adm.sum()))
-            if not adm.any():
-                reason = "no_admissible_velocity"
-                break
-            ex, ey = gx - X[:, -1], gy - Y[:, -1]
-            th_end = TH[:, -1] + W * dt
-            ang = np.abs((np.arctan2(ey, ex) - th_end + np.pi) % (2 * np.pi) - np.pi)
-            heading = 1.0 - ang / np.pi
-            if s["clearance_term"] == "arc":  # Fox's dist: arc length to the first obstacle
-                clear = np.minimum(dist, s["clearance_cap"])
-            else:  # the trajectory's smallest distance to an obstacle
-                clear = np.minimum(D.min(axis=1), s["clearance_cap"])
-            idx = np.flatnonzero(adm)
-            if s["normalise"]:  # Fox et al.: each term scaled to [0, 1] over the admissible samples
-                G = (s["heading_weight"] * _normalise(heading[idx]) + s["clearance_weight"] * _normalise(clear[idx])
-                     + s["velocity_weight"] * _normalise(V[idx]))
-            else:  # fixed scales: heading in [0, 1], dist / cap, v / v_max
-                G = (s["heading_weight"] * heading[idx] + s["clearance_weight"] * clear[idx] / s["clearance_cap"]
-                     + s["velocity_weight"] * V[idx] / s["v_max"])
-            j = idx[int(np.argmax(G))]
-            if abs(V[j]) < s["stuck_speed"] and abs(v) < s["stuck_speed"]:
-                # at rest and choosing to stay: turn in place as fast as the window allows
-                still = idx[np.abs(V[idx]) < s["stuck_speed"]]
-                j = still[int(np.argmax(np.abs(W[still]) + 1e-9 * W[still]))]
-                recoveries += 1
+            # prune the plan up to its first point within prune_distance; the local plan follows
+            d = np.hypot(plan[p0:, 0] - x, plan[p0:, 1] - y)
+            near = np.flatnonzero(d < s["prune_distance"])
+            scores = None
+            if len(near):
+                p0 += int(near[0])
+                d = d[near[0]:]
+                out = np.flatnonzero(d > s["local_window"] / 2)
+                local = plan[p0: p0 + (int(out[0]) if len(out) else len(d))]
+                cells = np.clip(np.floor((local - (b.xmin, b.ymin)) / res).astype(np.int64), 0, (nx - 1, ny - 1))
+                free = ~obstacle[cells[:, 1], cells[:, 0]]
+                if free.any():  # targets on free cells only (the plan may graze the inflated zone)
+                    local, cells = local[free], cells[free]
+                lgx, lgy = local[-1]
+                ci, cj = min(int((x - b.xmin) // res), nx - 1), min(int((y - b.ymin) // res), ny - 1)
+                i0, j0 = max(ci - half, 0), max(cj - half, 0)
+                i1, j1 = min(ci + half + 1, nx), min(cj + half + 1, ny)
+                path_grid = wavefront(obstacle, i0, j0, i1 - i0, j1 - j0, cells)
+                goal_grid = wavefront(obstacle, i0, j0, i1 - i0, j1 - j0, cells[-1:])
+                a = math.atan2(lgy - y, lgx - x)
+                front = np.array([[int((lgx + fpd * math.cos(a) - b.xmin) // res),
+                                   int((lgy + fpd * math.sin(a) - b.ymin) // res)]], dtype=np.int64)
+                if not (i0 <= front[0, 0] < i1 and j0 <= front[0, 1] < j1) or obstacle[front[0, 1], front[0, 0]]:
+                    front = cells[-1:]  # off the window or on an obstacle cell: the local goal itself
+                front_grid = wavefront(obstacle, i0, j0, i1 - i0, j1 - j0, front)
+                align = path_scale if math.hypot(lgx - x, lgy - y) > fpd else 0.0
+                vs = _lattice(max(s["v_min"], v - s["accel_v"] * dt), min(s["v_max"], v + s["accel_v"] * dt),
+                              s["v_resolution"])
+                ws = _lattice(max(-s["omega_max"], w - s["accel_omega"] * dt),
+                              min(s["omega_max"], w + s["accel_omega"] * dt), s["omega_resolution"])
+                V, W = (q.ravel() for q in np.meshgrid(vs, ws, indexing="ij"))
+                keep = (np.abs(V) + 1e-4 >= s["min_trans_vel"]) | (np.abs(W) + 1e-4 >= s["min_rot_vel"])
+                V, W = V[keep], W[keep]
+                scores = score_samples(x, y, th, V, W, H, dt, circles, rects, bounds, s["robot_radius"],
+                                       s["inflation_radius"], s["cost_scaling_factor"], path_grid, goal_grid,
+                                       front_grid, b.xmin, b.ymin, res, i0, j0, fpd, path_scale, goal_scale,
+                                       s["occdist_scale"], align, osc)
+            valid = np.flatnonzero(scores >= 0) if scores is not None else np.empty(0, dtype=np.int64)
+            n_valid.append(len(valid))
+            if not len(valid):
+                if failed_at_rest:
+                    reason = "no_valid_trajectory"
+                    break
+                # move_base: stop, make a new global plan from here
+                v = w = 0.0
+                plan = self._plan(grid, x, y, m.goal, res)
+                p0 = 0
+                replans += 1
+                failed_at_rest = True
+                osc[:] = False
+                if plan is None:
+                    reason = "no_global_plan"
+                continue
+            failed_at_rest = False
+            j = valid[int(np.argmin(scores[valid]))]
             v, w = float(V[j]), float(W[j])
-            nx_, ny_ = float(X[j, 0]), float(Y[j, 0])
-            if not segment_free(x, y, nx_, ny_, circles, rects):  # cannot happen with margin >= v_max dt / 2
+            nx_, ny_ = x + v * math.cos(th) * dt, y + v * math.sin(th) * dt
+            if not segment_free(x, y, nx_, ny_, circles, rects):  # cannot happen with robot_radius > v_max dt / 2
                 reason = "collision"
                 break
             x, y, th = nx_, ny_, th + w * dt
-            pts.append((x, y))
+            if v != 0.0:
+                pts.append((x, y))
             steps += 1
+            # oscillation flags (dwa_local_planner): a reversal of the direction of motion (or, at
+            # v = 0, of turning) latches the new direction until the robot has moved
+            flagged = False
+            if v != 0.0:
+                k = 0 if v > 0.0 else 1
+                if prev[1 - k]:
+                    osc[k] = flagged = True
+                prev[0], prev[1] = k == 0, k == 1
+            elif w != 0.0:
+                k = 2 if w > 0.0 else 3
+                if prev[5 - k]:
+                    osc[k] = flagged = True
+                prev[2], prev[3] = k == 2, k == 3
+            if flagged:
+                osc_from = (x, y)
+            elif osc.any() and math.hypot(x - osc_from[0], y - osc_from[1]) > s["oscillation_reset_dist"]:
+                osc[:] = False
         self.iterations = steps
-        info = {"stop_reason": reason, "horizon_steps": H,
-                "min_admissible": int(min(n_adm)) if n_adm else 0, "recoveries": recoveries,
+        info = {"stop_reason": reason, "horizon_steps": H, "replans": replans,
+                "min_valid_samples": int(min(n_valid)) if n_valid else 0,
                 "final_goal_distance": float(math.hypot(gx - pts[-1][0], gy - pts[-1][1]))}
         self.info.update(info)
-        return PolylinePlan(np.array(pts, dtype=float), reached, steps, info)
+        return PolylinePlan(np.array(pts, dtype=float), reason == "goal", steps, info)

@@ -29,6 +29,7 @@ class RRT(Planner):
         "goal_bias": 0.05,        # OMPL default: probability of sampling the goal
         "goal_tolerance": 1e-9,   # the path must end at the goal itself (reached by goal-biased steps)
         "max_iterations": 12000,  # planner iterations (Section 7 trial runs)
+        "simplify": True,         # OMPL's simplifySolution (docs/classical.md: chosen from Table 3)
         "patience": 100,          # convergence rule; RRT stops at its first solution anyway
     }
 

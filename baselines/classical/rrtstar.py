@@ -38,6 +38,7 @@ class RRTStar(Planner):
         "goal_bias": 0.05,        # OMPL default
         "goal_tolerance": 1e-9,   # the path must end at the goal itself
         "max_iterations": 12000,  # planner iterations (Section 7 trial runs)
+        "simplify": True,         # OMPL's simplifySolution (docs/classical.md: chosen from Table 3)
         "patience": 100,          # stop after this many iterations without improvement (Section 7)
     }
 
