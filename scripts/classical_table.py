@@ -35,7 +35,7 @@ VARIANTS = (
     ("DWA-noplan", "DWA-noplan", {}),
 )
 ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT.parent / "shared" / "paper" / "table3_success_waypoints.csv"
+PAPER = ROOT / "report" / "data" / "table3_success_waypoints.csv"  # the paper's Table 3 (report/data/README.md)
 
 
 START, END = "<!-- classical-table:start -->", "<!-- classical-table:end -->"
@@ -97,10 +97,11 @@ def main(argv=None) -> int:
     if a.insert_only:
         print("inserted" if insert_table(Path(a.doc), Path(a.out).read_text()) else "markers not found")
         return 0
-    paper = {}
-    if Path(a.paper).exists():
-        with open(a.paper) as f:
-            paper = {row["map"]: row for row in csv.DictReader(f)}
+    if not Path(a.paper).exists():
+        raise SystemExit(f"{a.paper}: the paper's Table 3 (a CSV with map and <planner>_success_rate columns) "
+                         "was not found; pass --paper")
+    with open(a.paper) as f:
+        paper = {row["map"]: row for row in csv.DictReader(f)}
     rows, runs = [], {n: {} for n in CLASSICAL}
     for mid in map_ids():
         row = {"map": mid}
@@ -146,14 +147,12 @@ def main(argv=None) -> int:
               "waypoints, mean median cost:", "",
               "| planner | settings | agree | disagree on | mean best wp | mean wp gap to paper | mean median cost |",
               "|---|---|---|---|---|---|---|"]
-    for name in CLASSICAL:
-        q = summary[name]
-        lines.append(f"| {name} | default | {q['agree']} | {', '.join(q['disagree']) or '-'} | {q['mean_wp']:.1f} "
-                     f"| {q['mean_wp_gap']:.1f} | {q['mean_median_cost']:.3f} |")
-    for label, q in variants:
+    num = lambda x, f: "-" if x != x else format(x, f)  # noqa: E731 - nan (nothing to average) as "-"
+    for label, q in [(n, summary[n]) for n in CLASSICAL] + variants:
         name, _, opt = label.partition(", ")
         lines.append(f"| {name} | {opt or 'default'} | {q['agree']} | {', '.join(q['disagree']) or '-'} "
-                     f"| {q['mean_wp']:.1f} | {q['mean_wp_gap']:.1f} | {q['mean_median_cost']:.3f} |")
+                     f"| {num(q['mean_wp'], '.1f')} | {num(q['mean_wp_gap'], '.1f')} "
+                     f"| {num(q['mean_median_cost'], '.3f')} |")
     for name in CLASSICAL:
         print(f"{name}: agrees with Table 3 on {summary[name]['agree']} of {len(rows)} maps")
     out.write_text("\n".join(lines) + "\n")

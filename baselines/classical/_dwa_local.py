@@ -14,7 +14,7 @@ window of the costmap around the robot:
 - :func:`score_samples`: simulates every velocity sample over the horizon
   and scores it with the critics of ``DWAPlanner`` (obstacle, path
   distance, goal distance, alignment and goal-front of the forward point,
-  oscillation); a rejected sample scores -1.
+  oscillation); a rejected sample scores negative (the code says why).
 
 All distances are exact point-to-shape distances
 (:func:`._geometry.clearance`), so a trajectory point is rejected exactly

@@ -8,9 +8,11 @@ Marder-Eppstein et al. 2010, "The Office Marathon", ICRA). The robot is a
 unicycle (x, y, theta, v, omega) of inscribed radius ``robot_radius``, at rest
 at the start, facing the goal.
 
-1. Global plan: our A* (:class:`.astar.AStar`, 8-connected 0.15 grid, the
-   same search) from the robot to the goal, densified to the costmap
-   resolution.
+1. Global plan: our A* (:class:`.astar.AStar`'s search on the 8-connected
+   0.15 grid) from the robot to the goal on the grid inflated by
+   ``plan_clearance`` (cells whose centre is closer to an obstacle are
+   occupied, as move_base's global costmap is inflated), densified to the
+   costmap resolution.
 2. Every control step (dt = 0.1 s, Table 1), as dwa_local_planner does:
    - the plan is pruned up to its first point within ``prune_distance`` of
      the robot; the local plan is the pruned plan up to its first point
