@@ -23,6 +23,8 @@ move wherever a chain has moved.
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -32,7 +34,7 @@ from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
 
-__all__ = ["ChainCache", "chain_returns", "RewardTable", "gather_rows", "q_updates_rows", "path_chains", "chain_transitions", "mark_witnessed", "lookup_rewards", "store_rewards",
+__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_rows", "path_chains", "chain_transitions", "mark_witnessed", "lookup_rewards", "store_rewards",
            "action_index"]
 
 
@@ -158,6 +160,22 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
 
 
 @numba.njit(cache=True)
+def polyline_lengths(Q):  # pragma: no cover - compiled
+    """Length of each polyline Q[p] (P, m, 2), summed segment by segment as the cost kernel does
+    (rp2b.kernels._polyline_core), so the same points give the same bits."""
+    P, m = Q.shape[0], Q.shape[1]
+    out = np.empty(P)
+    for p in range(P):
+        L = 0.0
+        for j in range(m - 1):
+            dx = Q[p, j + 1, 0] - Q[p, j, 0]
+            dy = Q[p, j + 1, 1] - Q[p, j, 1]
+            L += math.sqrt(dx * dx + dy * dy)
+        out[p] = L
+    return out
+
+
+@numba.njit(cache=True)
 def action_index(steps):  # pragma: no cover - compiled
     """(3, 3) table: action of the cell step (dx, dy) at [dx + 1, dy + 1], -1 if none."""
     t = -np.ones((3, 3), np.int64)
@@ -247,8 +265,8 @@ class ChainCache:
     """Cell-grain transitions of the population, kept per individual id (the learning RL part).
 
     For every individual that is new since the last call, :meth:`update`
-    finds whether its path is collision free (its violation, from the cost
-    model), computes its spline points and cell chain (:func:`path_chains`),
+    finds whether its path is collision free (its cost equals its length),
+    computes its spline points and cell chain (:func:`path_chains`),
     the chain's transitions in the configured order (:func:`chain_transitions`)
     and their rewards from the per-map reward table (:class:`RewardTable`),
     and widens the rollout's free cells by the chain's cells (every chain
@@ -316,17 +334,21 @@ class ChainCache:
         self.used += k
         return at
 
-    def update(self, X: np.ndarray, ids: np.ndarray, blocked: np.ndarray | None) -> None:
-        """Bring the cache to the population (X, ids); clear ``blocked`` along new chains."""
+    def update(self, X: np.ndarray, ids: np.ndarray, f: np.ndarray, blocked: np.ndarray | None) -> None:
+        """Bring the cache to the population (X, ids) with costs f; clear ``blocked`` along new chains.
+
+        A path is collision free when its cost equals its length (cost = L (1 + beta V), cost.md):
+        the spline points are the ones its evaluation scored, and their length is summed in the
+        cost kernel's order, so the test is exact (up to a violation so small that beta V does not
+        change 1 + beta V in double precision, below about 1e-18)."""
         ids = np.asarray(ids, np.int64)
         self._grow_ids(int(ids.max()))
         new = np.flatnonzero(~self.known[ids])
         if not new.size:
             return
         nid = ids[new]
-        Xn = X[new]
-        _, _, viol = self.cost_model.evaluate(Xn)     # the violation its evaluation computed
-        ok = viol == 0.0
+        Q = self.cost_model.samples(X[new])
+        ok = polyline_lengths(Q) == np.asarray(f, float)[new]
         self.free[nid] = ok
         self.known[nid] = True
         self.count[nid] = 0
@@ -334,8 +356,7 @@ class ChainCache:
         if not sel.size:
             return
         w = self.world
-        Q = self.cost_model.samples(Xn[sel])
-        cells, offsets, reached, _ = path_chains(Q, w.origin, w.res, w.nx, w.ny, w.goal, self._circles,
+        cells, offsets, reached, _ = path_chains(Q[sel], w.origin, w.res, w.nx, w.ny, w.goal, self._circles,
                                                  self._rects, self.four, ok[sel])
         if blocked is not None and len(cells):
             blocked[cells[:, 1], cells[:, 0]] = False
@@ -356,9 +377,9 @@ class ChainCache:
         self.start[sid] = at + np.concatenate([[0], np.cumsum(counts)[:-1]])
         self.chains_built += len(sel)
 
-    def any_free(self, X: np.ndarray, ids: np.ndarray, blocked: np.ndarray | None) -> bool:
-        """Does the population (X, ids) hold a collision-free path? New individuals are brought
-        into the cache only when the ones already known hold none."""
+    def any_free(self, X: np.ndarray, ids: np.ndarray, f: np.ndarray, blocked: np.ndarray | None) -> bool:
+        """Does the population (X, ids, costs f) hold a collision-free path? New individuals are
+        brought into the cache only when the ones already known hold none."""
         ids = np.asarray(ids, np.int64)
         if ids.max() < len(self.known):
             k = self.known[ids]
@@ -366,7 +387,7 @@ class ChainCache:
                 return True
             if k.all():
                 return False
-        self.update(X, ids, blocked)
+        self.update(X, ids, f, blocked)
         return bool(self.free[ids].any())
 
     def gathered(self, ids: np.ndarray) -> np.ndarray:

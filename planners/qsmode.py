@@ -155,7 +155,7 @@ class QSMODE(MODE):
     def _population_has_free_path(self) -> bool:
         st = self.state
         if self.chains is not None:
-            return self.chains.any_free(st.X, st.ids, self.blocked)
+            return self.chains.any_free(st.X, st.ids, st.f, self.blocked)
         return self._free_flags.any_free(st.X, st.ids)
 
     def _mode2_transitions(self):
@@ -168,7 +168,7 @@ class QSMODE(MODE):
         st = self.state
         X, ids = st.X, st.ids
         if self.cells_mode:
-            self.chains.update(X, ids, self.blocked)
+            self.chains.update(X, ids, st.f, self.blocked)
             return self.chains.transitions(ids)
         world = self.world
         c = self._cache
@@ -214,7 +214,7 @@ class QSMODE(MODE):
                 tr = self.world.mode1(problem, self.rng, s["c1_max"], self.blocked, self.table)
             elif self.cells_mode:
                 self.info["mode2"] += 1
-                self.chains.update(st.X, st.ids, self.blocked)
+                self.chains.update(st.X, st.ids, st.f, self.blocked)
                 n = self._learn_chains(st.ids)
                 self.info["rl_transitions"] += n
                 tr = None
