@@ -240,3 +240,21 @@ def test_compiled_resampling_equals_numpy():
             got, _ = w.waypoints_of(cells, n, True, nd)
             ref = resample_cells(w.centers(cells[:n]), nd, m.straight_line(nd))
             assert np.array_equal(got, ref)
+
+
+@pytest.mark.parametrize("map_id", ["M1", "M8", "M30", "M45"])
+def test_collision_free_test_by_cost_equals_length(map_id):
+    """ChainCache tells a collision-free path by cost == length: the chain's samples and length are the
+    bits the evaluation used."""
+    from planners._cell_chains import polyline_lengths
+    m = get_map(map_id)
+    cm = CostModel(m)
+    rng = np.random.default_rng(3)
+    X = rng.uniform(-10, 10, size=(300, m.nd * 2))
+    X[0] = m.straight_line().reshape(-1)
+    X[1:100] = X[0] + rng.normal(0, 0.05, size=(99, m.nd * 2))     # near the straight line: some free
+    cost, length, viol = cm.evaluate(X)
+    L = polyline_lengths(cm.samples(X))
+    assert np.array_equal(L, length)
+    assert np.array_equal(cost == L, viol == 0.0)
+    assert (viol == 0.0).any() or map_id != "M1"
