@@ -34,7 +34,7 @@ from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
 
-__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_rows", "path_chains", "chain_transitions", "mark_witnessed", "lookup_rewards", "store_rewards",
+__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "chain_transitions", "lookup_rewards", "store_rewards",
            "action_index"]
 
 
@@ -68,18 +68,6 @@ def _segment_collides(ax, ay, bx, by, circles, rects):  # pragma: no cover - com
 
 
 @numba.njit(cache=True)
-def _push(buf, n, x, y):  # pragma: no cover - compiled
-    """Append cell (x, y) at position n of the growable buffer; returns the buffer."""
-    if n == buf.shape[0]:
-        big = np.empty((2 * buf.shape[0], 2), np.int64)
-        big[:n] = buf[:n]
-        buf = big
-    buf[n, 0] = x
-    buf[n, 1] = y
-    return buf
-
-
-@numba.njit(cache=True)
 def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):  # pragma: no cover - compiled
     """Cell chains of the spline-sampled paths Q (P, ns, 2) (see the module docstring).
 
@@ -88,49 +76,67 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
     start cell), reached (P,) (the chain ends in the goal cell) and
     collision_free (P,) (no spline segment meets an obstacle; paths with
     ``known_free[p]`` set, e.g. from their violation 0, skip the collision
-    tests). Between the
-    cells of consecutive spline points the chain follows Bresenham's line
-    (4-connected when ``four``: a diagonal step becomes its x step, then its
-    y step).
+    tests). Between the cells of consecutive spline points the chain follows
+    Bresenham's line (4-connected when ``four``: a diagonal step becomes its
+    x step, then its y step).
+
+    Two passes: the points' cells, where each chain stops and a bound on its
+    length, then the cells themselves into one buffer.
     """
     P, m = Q.shape[0], Q.shape[1]
-    buf = np.empty((max(P * 64, 16), 2), np.int64)
+    px = np.empty((P, m), np.int64)
+    py = np.empty((P, m), np.int64)
+    last = np.empty(P, np.int64)       # the chain follows the points 0..last[p]
+    free = np.zeros(P, np.bool_)
+    bound = 0
+    for p in range(P):
+        for j in range(m):
+            px[p, j] = _cell(Q[p, j, 0], origin[0], res, nx)
+            py[p, j] = _cell(Q[p, j, 1], origin[1], res, ny)
+        jl = m - 1
+        ok = True
+        if not known_free[p]:
+            for j in range(m - 1):
+                if _segment_collides(Q[p, j, 0], Q[p, j, 1], Q[p, j + 1, 0], Q[p, j + 1, 1], circles, rects):
+                    ok = False
+                    jl = j
+                    break
+        last[p] = jl
+        free[p] = ok
+        bound += 1
+        for j in range(jl):
+            bound += abs(px[p, j + 1] - px[p, j]) + abs(py[p, j + 1] - py[p, j])
+    buf = np.empty((bound, 2), np.int64)
     offsets = np.zeros(P + 1, np.int64)
     reached = np.zeros(P, np.bool_)
-    free = np.zeros(P, np.bool_)
     n = 0
+    gx, gy = goal[0], goal[1]
     for p in range(P):
-        cx = _cell(Q[p, 0, 0], origin[0], res, nx)
-        cy = _cell(Q[p, 0, 1], origin[1], res, ny)
-        buf = _push(buf, n, cx, cy)
+        cx, cy = px[p, 0], py[p, 0]
+        buf[n, 0] = cx
+        buf[n, 1] = cy
         n += 1
-        ok = True
-        hit_goal = cx == goal[0] and cy == goal[1]
+        hit = cx == gx and cy == gy
         j = 0
-        while j < m - 1 and not hit_goal:
-            if not known_free[p] and _segment_collides(Q[p, j, 0], Q[p, j, 1], Q[p, j + 1, 0], Q[p, j + 1, 1],
-                                                       circles, rects):
-                ok = False
-                break
-            tx = _cell(Q[p, j + 1, 0], origin[0], res, nx)
-            ty = _cell(Q[p, j + 1, 1], origin[1], res, ny)
-            # Bresenham from (cx, cy) to (tx, ty), one cell step at a time
+        while j < last[p] and not hit:
+            tx, ty = px[p, j + 1], py[p, j + 1]
             dx = abs(tx - cx)
             dy = -abs(ty - cy)
             sx = 1 if cx < tx else -1
             sy = 1 if cy < ty else -1
             err = dx + dy
-            while (cx != tx or cy != ty) and not hit_goal:
+            while (cx != tx or cy != ty) and not hit:
                 e2 = 2 * err
                 mx = e2 >= dy
                 my = e2 <= dx
                 if mx and my and four:
                     err += dy
                     cx += sx
-                    buf = _push(buf, n, cx, cy)
+                    buf[n, 0] = cx
+                    buf[n, 1] = cy
                     n += 1
-                    if cx == goal[0] and cy == goal[1]:
-                        hit_goal = True
+                    if cx == gx and cy == gy:
+                        hit = True
                         break
                     err += dx
                     cy += sy
@@ -141,21 +147,14 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
                     if my:
                         err += dx
                         cy += sy
-                buf = _push(buf, n, cx, cy)
+                buf[n, 0] = cx
+                buf[n, 1] = cy
                 n += 1
-                if cx == goal[0] and cy == goal[1]:
-                    hit_goal = True
+                if cx == gx and cy == gy:
+                    hit = True
             j += 1
-        if ok and not known_free[p]:
-            # the chain stopped at the goal: the rest of the path decides only the flag
-            for jj in range(j, m - 1):
-                if _segment_collides(Q[p, jj, 0], Q[p, jj, 1], Q[p, jj + 1, 0], Q[p, jj + 1, 1],
-                                     circles, rects):
-                    ok = False
-                    break
         offsets[p + 1] = n
-        reached[p] = hit_goal
-        free[p] = ok
+        reached[p] = hit
     return buf[:n].copy(), offsets, reached, free
 
 
@@ -216,15 +215,6 @@ def chain_transitions(cells, offsets, rows, act, goal, backward):  # pragma: no 
             done[t] = cells[u + 1, 0] == goal[0] and cells[u + 1, 1] == goal[1]
             t += 1
     return s, a, s2, done
-
-
-@numba.njit(cache=True)
-def mark_witnessed(W, cells, offsets, rows):  # pragma: no cover - compiled
-    """W[iy, ix] = True for every cell of the chains ``rows``."""
-    for i in range(rows.size):
-        p = rows[i]
-        for u in range(offsets[p], offsets[p + 1]):
-            W[cells[u, 1], cells[u, 0]] = True
 
 
 @numba.njit(cache=True)
@@ -390,6 +380,10 @@ class ChainCache:
         self.update(X, ids, f, blocked)
         return bool(self.free[ids].any())
 
+    def q_updates(self, Q: np.ndarray, ids: np.ndarray, alpha: float, gamma: float) -> int:
+        """Eq. (19) along the chains of ``ids`` in population order, on the table Q; returns the count."""
+        return int(q_updates_pool(Q, self.pool, self.start[ids], self.count[ids], alpha, gamma))
+
     def gathered(self, ids: np.ndarray) -> np.ndarray:
         """The transition rows of the chains of ``ids``, in population order, (n, 7)."""
         return gather_rows(self.pool, self.start[ids], self.count[ids])
@@ -442,21 +436,26 @@ def gather_rows(pool, start, count):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def q_updates_rows(Q, T, alpha, gamma):  # pragma: no cover - compiled
-    """Eq. (19) applied in order to the packed transition rows T (n, 7) (sx, sy, a, s2x, s2y, done, r);
-    the same arithmetic as :func:`planners.qlearning.q_updates`."""
+def q_updates_pool(Q, pool, start, count, alpha, gamma):  # pragma: no cover - compiled
+    """Eq. (19) applied in order to the packed transition rows pool[start[i]:start[i] + count[i]]
+    (sx, sy, a, s2x, s2y, done, r, G), i in order, read in place: the arithmetic of
+    :func:`planners.qlearning.q_updates`."""
     na = Q.shape[2]
-    for t in range(T.shape[0]):
-        ix, iy, a = int(T[t, 0]), int(T[t, 1]), int(T[t, 2])
-        jx, jy = int(T[t, 3]), int(T[t, 4])
-        fut = 0.0
-        if T[t, 5] == 0.0:
-            fut = Q[jy, jx, 0]
-            for b in range(1, na):
-                if Q[jy, jx, b] > fut:
-                    fut = Q[jy, jx, b]
-        q = Q[iy, ix, a]
-        Q[iy, ix, a] = q + alpha * (T[t, 6] + gamma * fut - q)
+    n = 0
+    for i in range(start.size):
+        for t in range(start[i], start[i] + count[i]):
+            ix, iy, a = int(pool[t, 0]), int(pool[t, 1]), int(pool[t, 2])
+            jx, jy = int(pool[t, 3]), int(pool[t, 4])
+            fut = 0.0
+            if pool[t, 5] == 0.0:
+                fut = Q[jy, jx, 0]
+                for b in range(1, na):
+                    if Q[jy, jx, b] > fut:
+                        fut = Q[jy, jx, b]
+            q = Q[iy, ix, a]
+            Q[iy, ix, a] = q + alpha * (pool[t, 6] + gamma * fut - q)
+            n += 1
+    return n
 
 
 class RewardTable:

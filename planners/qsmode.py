@@ -25,7 +25,7 @@ import numpy as np
 from rp2b.problem import Problem
 from rp2b.registry import register, register_variant
 
-from ._cell_chains import ChainCache, RewardTable, q_updates_rows
+from ._cell_chains import ChainCache, RewardTable
 from .mode import MODE
 from .qlearning import GridWorld, QTable, gather_cached, scatter_rows, valid_transitions
 
@@ -142,11 +142,10 @@ class QSMODE(MODE):
 
     def _learn_chains(self, ids: np.ndarray) -> int:
         """Mode 2 in cells mode: Eq. (19) along the chains of the population (one compiled pass)."""
-        T = self.chains.gathered(ids)
         ag = self.agent
-        q_updates_rows(ag.Q, T, ag.alpha, ag.gamma)
-        ag.updates += len(T)
-        return len(T)
+        n = self.chains.q_updates(ag.Q, ids, ag.alpha, ag.gamma)
+        ag.updates += n
+        return n
 
     def _rollout(self):
         return self.world.rollout_waypoints(self.agent.table(), self.problem.nd, self.settings["c2_max"],
