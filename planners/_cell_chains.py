@@ -18,7 +18,7 @@ at a time:
 
 Every cell of a chain is a cell that a collision-free piece of a scored path
 passes through. The rollout's free cells are the grid's free cells together
-with these *witnessed* cells (:func:`mark_witnessed`), so the rollout may
+with these *witnessed* cells (:class:`ChainCache` clears them in its mask), so the rollout may
 move wherever a chain has moved.
 """
 from __future__ import annotations
