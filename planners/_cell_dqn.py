@@ -244,16 +244,18 @@ class CellDQN:
     def train(self, rng: np.random.Generator, n_steps: int) -> None:
         if self.size == 0:
             return
+        if not hasattr(self, "_tuples"):      # the arrays are updated in place: one tuple each
+            self._tuples = (tuple(self.P), tuple(self.T), tuple(self.M), tuple(self.V))
+        P, T, M, V = self._tuples
         for _ in range(int(n_steps)):
             idx = rng.choice(self.size, size=min(self.batch, self.size), replace=False)
             rows = self.S[idx]
             untried = ~self.experienced[rows] if self.untried_target else np.zeros((len(idx), self.world.n_actions),
                                                                                    np.bool_)
             self.train_steps += 1
-            self.last_loss = float(train_kernel(tuple(self.P), tuple(self.T), tuple(self.M), tuple(self.V), rows,
-                                                self.A[idx], self.R[idx], self.S2[idx], self.D[idx], self.G[idx],
-                                                untried, self.q0s, self.gamma, self.value_scale, self.lr,
-                                                self.train_steps))
+            self.last_loss = float(train_kernel(P, T, M, V, rows, self.A[idx], self.R[idx], self.S2[idx],
+                                                self.D[idx], self.G[idx], untried, self.q0s, self.gamma,
+                                                self.value_scale, self.lr, self.train_steps))
             if self.train_steps % self.n_freq == 0:
                 for t, p in zip(self.T, self.P):
                     t[...] = p
