@@ -34,7 +34,7 @@ from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
 
-__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "chain_transitions", "lookup_rewards", "store_rewards",
+__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "chain_transitions", "pack_chains", "lookup_rewards", "store_rewards",
            "action_index"]
 
 
@@ -218,6 +218,69 @@ def chain_transitions(cells, offsets, rows, act, goal, backward):  # pragma: no 
 
 
 @numba.njit(cache=True)
+def pack_chains(cells, offsets, act, goal, backward, blocked, clear):  # pragma: no cover - compiled
+    """Packed transition rows (n, 8) of all the chains (columns sx, sy, a, s2x, s2y, done, then r
+    and G left NaN), each chain in path order or (``backward``) from the goal end, chains in
+    order; with ``clear``, the chains' cells are also cleared in the ``blocked`` mask. The same
+    rows as :func:`chain_transitions` over every chain."""
+    P = offsets.size - 1
+    n = 0
+    for p in range(P):
+        n += max(offsets[p + 1] - offsets[p] - 1, 0)
+    T = np.empty((n, 8))
+    t = 0
+    for p in range(P):
+        lo, hi = offsets[p], offsets[p + 1]
+        k = hi - lo - 1
+        for j in range(k):
+            u = lo + (k - 1 - j if backward else j)
+            T[t, 0] = cells[u, 0]
+            T[t, 1] = cells[u, 1]
+            T[t, 2] = act[cells[u + 1, 0] - cells[u, 0] + 1, cells[u + 1, 1] - cells[u, 1] + 1]
+            T[t, 3] = cells[u + 1, 0]
+            T[t, 4] = cells[u + 1, 1]
+            T[t, 5] = 1.0 if (cells[u + 1, 0] == goal[0] and cells[u + 1, 1] == goal[1]) else 0.0
+            T[t, 6] = np.nan
+            T[t, 7] = np.nan
+            t += 1
+    if clear:
+        for u in range(cells.shape[0]):
+            blocked[cells[u, 1], cells[u, 0]] = False
+    return T
+
+
+@numba.njit(cache=True)
+def lookup_rewards_packed(R, T):  # pragma: no cover - compiled
+    """Column 6 of the packed rows from the table R (ny, nx, n_a); the pairs not yet known, each
+    once, as rows (ix, iy, a) (their entries are marked pending, +inf)."""
+    n = T.shape[0]
+    miss = np.empty((n, 3), np.int64)
+    k = 0
+    for t in range(n):
+        ix, iy, a = int(T[t, 0]), int(T[t, 1]), int(T[t, 2])
+        v = R[iy, ix, a]
+        if v != v:
+            miss[k, 0] = ix
+            miss[k, 1] = iy
+            miss[k, 2] = a
+            k += 1
+            R[iy, ix, a] = np.inf
+        T[t, 6] = v
+    return miss[:k]
+
+
+@numba.njit(cache=True)
+def store_rewards_packed(R, miss, values, T):  # pragma: no cover - compiled
+    """Write the queried rewards into R, then fill the unknown entries of column 6 from R."""
+    for k in range(miss.shape[0]):
+        R[miss[k, 1], miss[k, 0], miss[k, 2]] = values[k]
+    for t in range(T.shape[0]):
+        v = T[t, 6]
+        if not (v == v) or v == np.inf:
+            T[t, 6] = R[int(T[t, 1]), int(T[t, 0]), int(T[t, 2])]
+
+
+@numba.njit(cache=True)
 def lookup_rewards(R, s, a):  # pragma: no cover - compiled
     """Rewards of (s, a) from the table R (ny, nx, n_a) (NaN = not yet known).
 
@@ -282,6 +345,7 @@ class ChainCache:
         if world.n_actions not in (4, 8):
             raise ValueError(f"cell transitions need 4 or 8 actions (one cell step each), got {world.n_actions}")
         self.act = action_index(world.steps)
+        self._no_mask = np.zeros((1, 1), np.bool_)
         self._circles = np.ascontiguousarray(cost_model.circles)
         self._rects = np.ascontiguousarray(cost_model.rects)
         self.known = np.zeros(1024, bool)
@@ -346,19 +410,11 @@ class ChainCache:
         if not sel.size:
             return
         w = self.world
-        cells, offsets, reached, _ = path_chains(Q[sel], w.origin, w.res, w.nx, w.ny, w.goal, self._circles,
-                                                 self._rects, self.four, ok[sel])
-        if blocked is not None and len(cells):
-            blocked[cells[:, 1], cells[:, 0]] = False
-        order = np.arange(len(sel), dtype=np.int64)
-        s, a, s2, done = chain_transitions(cells, offsets, order, self.act, w.goal, self.backward)
-        r = self.rewards.of(s, a)
-        packed = np.empty((len(a), N_COLS))
-        packed[:, 0:2] = s
-        packed[:, 2] = a
-        packed[:, 3:5] = s2
-        packed[:, 5] = done
-        packed[:, 6] = r
+        cells, offsets, reached, _ = path_chains(Q[sel] if len(sel) < len(new) else Q, w.origin, w.res, w.nx,
+                                                 w.ny, w.goal, self._circles, self._rects, self.four, ok[sel])
+        packed = pack_chains(cells, offsets, self.act, w.goal, self.backward,
+                             blocked if blocked is not None else self._no_mask, blocked is not None)
+        self.rewards.fill_packed(packed)
         counts = np.maximum(np.diff(offsets) - 1, 0)
         chain_returns(packed, counts, reached.astype(np.bool_), self.gamma, self.backward)
         at = self._append(packed, ids)
@@ -493,8 +549,18 @@ class RewardTable:
             self._query(miss, r, s, a)
         return r
 
-    def _query(self, miss, r, s, a) -> None:
-        """Query the pairs ``miss`` (rows ix, iy, a), store them and fill r."""
+    def fill_packed(self, T: np.ndarray) -> None:
+        """Column 6 (the reward) of packed transition rows (see :func:`pack_chains`)."""
+        if not self.tabulate:
+            ii = T[:, :3].astype(np.int64)
+            T[:, 6] = self.of(ii[:, 0:2], ii[:, 2])
+            return
+        miss = lookup_rewards_packed(self.R, T)
+        if len(miss):
+            store_rewards_packed(self.R, miss, self._values(miss), T)
+
+    def _values(self, miss) -> np.ndarray:
+        """Rewards of the pairs ``miss`` (rows ix, iy, a): goal moves, or one reward query each."""
         w = self.world
         c0 = miss[:, :2]
         c1 = c0 + w.steps[miss[:, 2]]
@@ -509,4 +575,8 @@ class RewardTable:
             finally:   # a charged query may run out of budget part way: count what was charged
                 self.queried += self.problem.reward_queries - before
             vals[mv] = np.maximum(-(np.linalg.norm(B - w.goal_xy, axis=1) + seg), w.reward_floor)
-        store_rewards(self.R, miss, vals, r, s, a)
+        return vals
+
+    def _query(self, miss, r, s, a) -> None:
+        """Query the pairs ``miss`` (rows ix, iy, a), store them and fill r."""
+        store_rewards(self.R, miss, self._values(miss), r, s, a)

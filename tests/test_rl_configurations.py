@@ -109,6 +109,13 @@ def test_chain_transitions_forward_and_backward():
     assert done[-1] == reached[0] and not done[:-1].any()
     sb, ab, s2b, doneb = chain_transitions(cells, off, rows, act, w.goal, True)
     assert np.array_equal(sb, s[::-1]) and np.array_equal(ab, a[::-1]) and np.array_equal(doneb, done[::-1])
+    from planners._cell_chains import pack_chains
+    blocked = w.occ.copy()
+    for backward, (ss, aa, ss2, dd) in ((False, (s, a, s2, done)), (True, (sb, ab, s2b, doneb))):
+        T = pack_chains(cells, off, act, w.goal, backward, blocked, True)
+        assert np.array_equal(T[:, 0:2], ss) and np.array_equal(T[:, 2], aa) and np.array_equal(T[:, 3:5], ss2)
+        assert np.array_equal(T[:, 5] != 0, dd) and np.isnan(T[:, 6:]).all()
+    assert not blocked[cells[:, 1], cells[:, 0]].any()
 
 
 def test_reward_table_queries_each_pair_once():
