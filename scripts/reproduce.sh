@@ -13,5 +13,10 @@ exp=${1:-quick}
 bash scripts/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
 start=$(date +%s)
-snakemake --profile profiles/default --configfile "config/$exp.yaml" "$@"
+# profiles/default, unless another profile is given: then that profile alone
+# (snakemake would otherwise also load profiles/default as the workflow
+# profile, whose default-resources replace the other profile's whole)
+profile=(--profile profiles/default)
+for a in "$@"; do case $a in --profile|--profile=*) profile=(--workflow-profile none) ;; esac; done
+snakemake "${profile[@]}" --configfile "config/$exp.yaml" "$@"
 echo "experiment $exp finished in $(( $(date +%s) - start )) s; report: results/$exp/report.html"
