@@ -8,13 +8,15 @@
 #   bash scripts/test_slurm_profile.sh            # start the cluster, run, compare, stop the cluster
 #   RP2B_SLURM_KEEP=1 bash scripts/test_slurm_profile.sh   # leave the cluster running afterwards
 #
-# The committed profile is used as it is; only the partition and the account
-# of this cluster are set, through a second profile written to the work
-# directory (a copy of the profile's default-resources with slurm_partition
-# and slurm_account replaced: Snakemake replaces a key of an earlier profile
-# as a whole). The SLURM run works in results/slurm-test/ (its results in
-# results/slurm-test/results/smoke). Prints the wall time of both runs and
-# ends with "N passed, N failed".
+# The committed profile is used as it is; this cluster's partition and
+# account, and its node's core count as the limit of a group job (`cores`),
+# come from a second profile written to the work directory (a copy of the
+# profile's default-resources with slurm_partition and slurm_account
+# replaced: Snakemake replaces a key of an earlier profile as a whole). The
+# SLURM run works in results/slurm-test/ (its results in
+# results/slurm-test/results/smoke). Also checks that a second start on the
+# same ports fails in one line. Prints the wall time of both runs and ends
+# with "N passed, N failed".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPO=$PWD
