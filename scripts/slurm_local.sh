@@ -90,7 +90,7 @@ start_munge() {
     chown munge:munge /run/munge /var/lib/munge /var/log/munge
     chmod 755 /run/munge
     mkdir -p "$D/munge" && chown munge:munge "$D/munge"
-    runuser -u munge -- munged --pid-file="$D/munge/munged.pid" --log-file="$D/munge/munged.log" 2>"$D/log/munged.err" \
+    runuser -u munge -- munged --force --pid-file="$D/munge/munged.pid" --log-file="$D/munge/munged.log" 2>"$D/log/munged.err" \
         || die "munge is not running: munged failed: $(log_tail "$D/log/munged.err")"
     wait_for 10 bash -c "munge -n -S $MUNGE_SOCKET | unmunge -S $MUNGE_SOCKET" \
         || die "munge is not running: munged does not answer on $MUNGE_SOCKET ($(log_tail "$D/munge/munged.log"))"

@@ -38,7 +38,10 @@ bash scripts/reproduce.sh smoke > "$REPO/results/smoke-local.log" 2>&1 \
 local_s=$(( $(date +%s) - t0 ))
 
 # 2. the cluster
-out=$(bash scripts/slurm_local.sh start 2>&1) || fail "$(echo "$out" | grep 'cannot start' | tail -n 1)"
+out=$(bash scripts/slurm_local.sh start 2>&1) || {
+    [ "${RP2B_SLURM_KEEP:-0}" = 1 ] || bash scripts/slurm_local.sh stop > /dev/null 2>&1 || true
+    fail "$(echo "$out" | grep 'cannot start' | tail -n 1)"
+}
 echo "$out"
 eval "$(bash scripts/slurm_local.sh env)"
 [ "${RP2B_SLURM_KEEP:-0}" = 1 ] || trap 'bash scripts/slurm_local.sh stop > /dev/null 2>&1 || true' EXIT
