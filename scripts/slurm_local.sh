@@ -15,8 +15,11 @@
 # variable before it calls srun, so srun inside a job reads the default
 # /etc/slurm/slurm.conf, as on a real site. start refuses to replace an
 # /etc/slurm/slurm.conf that is not its own link; stop removes the link.
-# munged is started only if no munge daemon answers, and stopped only if
-# start started it. The Debian packages stay installed.
+# munged is started only if no munge daemon answers (then with its socket in
+# /run/munge and Debian's key /etc/munge/munge.key, created if missing), and
+# stopped only if start started it. The Debian packages stay installed.
+# A failed start leaves what it had started running, for inspection; stop
+# removes it.
 # Needs root (apt-get, daemons). Ports: RP2B_SLURM_PORT_CTLD (6817),
 # RP2B_SLURM_PORT_SLURMD (6818), RP2B_SLURM_PORT_DBD (6819),
 # RP2B_SLURM_PORT_DB (6820, MariaDB on 127.0.0.1).
