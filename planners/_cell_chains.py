@@ -28,24 +28,15 @@ import math
 import numba
 import numpy as np
 
-from rp2b.grid import _round_half_away
 from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
+
+from .qlearning import _cell
 
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
 
-__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "chain_transitions", "pack_chains", "lookup_rewards", "store_rewards",
+__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "pack_chains", "lookup_rewards", "store_rewards",
            "action_index"]
-
-
-@numba.njit(cache=True)
-def _cell(p, o, res, n):  # pragma: no cover - compiled
-    c = int(_round_half_away((p - o) / res))
-    if c < 0:
-        c = 0
-    elif c > n - 1:
-        c = n - 1
-    return c
 
 
 @numba.njit(cache=True)
@@ -184,45 +175,11 @@ def action_index(steps):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def chain_transitions(cells, offsets, rows, act, goal, backward):  # pragma: no cover - compiled
-    """Transitions (s, a, s', done) of the chains ``rows`` (indices into offsets), concatenated.
-
-    Within a chain the transitions are in path order (``backward`` False) or
-    from the goal end back to the start (``backward`` True); chains follow
-    each other in the order of ``rows``.
-    """
-    n = 0
-    for i in range(rows.size):
-        p = rows[i]
-        n += max(offsets[p + 1] - offsets[p] - 1, 0)
-    s = np.empty((n, 2), np.int64)
-    s2 = np.empty((n, 2), np.int64)
-    a = np.empty(n, np.int64)
-    done = np.zeros(n, np.bool_)
-    t = 0
-    for i in range(rows.size):
-        p = rows[i]
-        lo, hi = offsets[p], offsets[p + 1]
-        k = hi - lo - 1
-        for j in range(k):
-            jj = k - 1 - j if backward else j
-            u = lo + jj
-            s[t, 0] = cells[u, 0]
-            s[t, 1] = cells[u, 1]
-            s2[t, 0] = cells[u + 1, 0]
-            s2[t, 1] = cells[u + 1, 1]
-            a[t] = act[cells[u + 1, 0] - cells[u, 0] + 1, cells[u + 1, 1] - cells[u, 1] + 1]
-            done[t] = cells[u + 1, 0] == goal[0] and cells[u + 1, 1] == goal[1]
-            t += 1
-    return s, a, s2, done
-
-
-@numba.njit(cache=True)
 def pack_chains(cells, offsets, act, goal, backward, blocked, clear):  # pragma: no cover - compiled
     """Packed transition rows (n, 8) of all the chains (columns sx, sy, a, s2x, s2y, done, then r
     and G left NaN), each chain in path order or (``backward``) from the goal end, chains in
     order; with ``clear``, the chains' cells are also cleared in the ``blocked`` mask. The same
-    rows as :func:`chain_transitions` over every chain."""
+    transition per cell step, the action that step's (``act`` from :func:`action_index`)."""
     P = offsets.size - 1
     n = 0
     for p in range(P):
@@ -320,7 +277,7 @@ class ChainCache:
     For every individual that is new since the last call, :meth:`update`
     finds whether its path is collision free (its cost equals its length),
     computes its spline points and cell chain (:func:`path_chains`),
-    the chain's transitions in the configured order (:func:`chain_transitions`)
+    the chain's transitions in the configured order (:func:`pack_chains`)
     and their rewards from the per-map reward table (:class:`RewardTable`),
     and widens the rollout's free cells by the chain's cells (every chain
     cell lies on a collision-free piece of a scored path). With

@@ -12,7 +12,7 @@ from rp2b.problem import Problem
 from rp2b.registry import get_planner
 from rp2b.runner import run
 
-from planners._cell_chains import RewardTable, action_index, chain_transitions, path_chains
+from planners._cell_chains import RewardTable, action_index, path_chains
 from planners.qlearning import GridWorld, QTable, greedy_rollout_fresh
 from planners.qsmode import DQN_LEARNING, DQN_LITERAL, RL_LEARNING, RL_LITERAL
 
@@ -98,24 +98,22 @@ def test_chains_are_connected_and_follow_the_collision_free_prefix(n_actions):
 
 
 def test_chain_transitions_forward_and_backward():
+    from planners._cell_chains import pack_chains
     m = get_map("M14")
     X = m.straight_line().reshape(1, -1)
     w, cm, Q, (cells, off, reached, free) = _chains(m, X)
     act = action_index(w.steps)
-    rows = np.array([0])
-    s, a, s2, done = chain_transitions(cells, off, rows, act, w.goal, False)
+    blocked = w.occ.copy()
+    T = pack_chains(cells, off, act, w.goal, False, blocked, True)
+    s, a, s2, done = T[:, 0:2].astype(int), T[:, 2].astype(int), T[:, 3:5].astype(int), T[:, 5] != 0
     assert len(a) == len(cells) - 1
+    assert np.array_equal(s, cells[:-1]) and np.array_equal(s2, cells[1:])
     assert np.array_equal(s2 - s, w.steps[a])
     assert done[-1] == reached[0] and not done[:-1].any()
-    sb, ab, s2b, doneb = chain_transitions(cells, off, rows, act, w.goal, True)
-    assert np.array_equal(sb, s[::-1]) and np.array_equal(ab, a[::-1]) and np.array_equal(doneb, done[::-1])
-    from planners._cell_chains import pack_chains
-    blocked = w.occ.copy()
-    for backward, (ss, aa, ss2, dd) in ((False, (s, a, s2, done)), (True, (sb, ab, s2b, doneb))):
-        T = pack_chains(cells, off, act, w.goal, backward, blocked, True)
-        assert np.array_equal(T[:, 0:2], ss) and np.array_equal(T[:, 2], aa) and np.array_equal(T[:, 3:5], ss2)
-        assert np.array_equal(T[:, 5] != 0, dd) and np.isnan(T[:, 6:]).all()
-    assert not blocked[cells[:, 1], cells[:, 0]].any()
+    assert np.isnan(T[:, 6:]).all()                      # rewards and returns are filled later
+    assert not blocked[cells[:, 1], cells[:, 0]].any()   # the chain's cells are passable now
+    Tb = pack_chains(cells, off, act, w.goal, True, blocked, False)
+    assert np.array_equal(Tb[:, :6], T[::-1, :6])
 
 
 def test_reward_table_queries_each_pair_once():
