@@ -182,6 +182,12 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                             warm_start=True))
 
     suites = dict(config.get("suites") or {})
+    if isinstance(suites.get("options"), dict):
+        from stats.suites import check_tie_options
+        try:
+            check_tie_options(suites["options"], "suites")
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
     for name, suite in suites.items():
         if isinstance(suite, dict) and "algorithms" in suite:
             _names(suite["algorithms"], registered, f"suites.{name}.algorithms")

@@ -25,7 +25,7 @@ import pandas as pd
 from scipy import stats as _st
 
 __all__ = [
-    "rank_within_rows", "FriedmanResult", "friedman", "friedman_from_rank_sums",
+    "tie_values", "rank_within_rows", "FriedmanResult", "friedman", "friedman_from_rank_sums",
     "SignedRankResult", "signed_rank", "signed_rank_exact_pvalue", "WilcoxonTable", "wilcoxon_vs_reference",
     "wilcoxon_categories", "PageResult", "page_trend", "PosthocResult", "posthoc",
     "competition_rank",
@@ -41,12 +41,49 @@ def _as_frame(matrix) -> pd.DataFrame:
     return pd.DataFrame(a, columns=[f"A{j + 1}" for j in range(a.shape[1])])
 
 
-def rank_within_rows(matrix, missing: str = "worst") -> pd.DataFrame:
+def tie_values(values, tolerance: float = 0.0, decimals: int | None = None) -> np.ndarray:
+    """The values that ranking compares, with near-equal values made equal.
+
+    ``decimals``: round to that many decimals first (the paper prints four).
+    ``tolerance``: then, in increasing order, every value within
+    ``tolerance`` of the smallest value of its group joins that group and
+    takes the group's smallest value; the next value beyond starts a new
+    group. Groups are anchored at their first value, so a chain of small
+    steps never merges values further apart than ``tolerance``. Non-finite
+    values are left as they are. Works along the last axis.
+
+    >>> tie_values([3.0, 1.0 + 1e-12, 1.0, 2.0], tolerance=1e-8).tolist()
+    [3.0, 1.0, 1.0, 2.0]
+    >>> tie_values([1.00004, 1.00006], decimals=4).tolist()
+    [1.0, 1.0001]
+    """
+    v = np.array(values, dtype=float, copy=True)
+    if tolerance < 0 or not np.isfinite(tolerance):
+        raise ValueError(f"tie tolerance must be a finite number >= 0, got {tolerance!r}")
+    if decimals is not None:
+        v = np.round(v, int(decimals))
+    if tolerance == 0 or v.size == 0:
+        return v
+    flat = v.reshape(-1, v.shape[-1]) if v.ndim else v.reshape(1, 1)
+    for row in flat:
+        fin = np.flatnonzero(np.isfinite(row))
+        order = fin[np.argsort(row[fin], kind="stable")]
+        anchor = np.nan
+        for i in order:
+            if not row[i] - anchor <= tolerance:   # also true for the first value (anchor NaN)
+                anchor = row[i]
+            row[i] = anchor
+    return flat.reshape(v.shape)
+
+
+def rank_within_rows(matrix, missing: str = "worst", *, tie_tolerance: float = 0.0,
+                     tie_decimals: int | None = None) -> pd.DataFrame:
     """Rank the algorithms within each problem, 1 = lowest value; ties get mid-ranks.
 
     ``missing="worst"``: a NaN cell ranks after every finite value (NaN cells
     of one row tie with each other). ``missing="drop"``: rows with any NaN
-    are removed.
+    are removed. ``tie_tolerance`` / ``tie_decimals``: values that
+    :func:`tie_values` makes equal tie (default: only exactly equal values).
     """
     df = _as_frame(matrix)
     if missing == "drop":
@@ -54,6 +91,7 @@ def rank_within_rows(matrix, missing: str = "worst") -> pd.DataFrame:
     elif missing != "worst":
         raise ValueError("missing must be 'worst' or 'drop'")
     vals = df.to_numpy(dtype=float, copy=True)
+    vals = tie_values(vals, tie_tolerance, tie_decimals) if vals.size else vals
     vals[~np.isfinite(vals)] = np.inf
     r = _st.rankdata(vals, axis=1, method="average") if vals.size else vals
     return pd.DataFrame(r, index=df.index, columns=df.columns)
@@ -140,20 +178,23 @@ def friedman_from_rank_sums(sum_ranks, n: int, *, correction_factor: float = 1.0
                           rank=rank)
 
 
-def friedman(matrix, *, tie_correction: bool = True, missing: str = "worst") -> FriedmanResult:
+def friedman(matrix, *, tie_correction: bool = True, missing: str = "worst", tie_tolerance: float = 0.0,
+             tie_decimals: int | None = None) -> FriedmanResult:
     """Friedman test: rank the algorithms within each problem, compare rank sums.
 
     ``matrix``: problems x algorithms (the paper: per-map median costs).
     ``tie_correction`` (default True, as scipy.stats.friedmanchisquare)
     divides chi2 by 1 - sum over problems and tie groups of (t^3 - t) /
     (n (k^3 - k)); both values are returned whatever the choice.
-    ``missing``: see :func:`rank_within_rows`.
+    ``missing``, ``tie_tolerance``, ``tie_decimals``: see
+    :func:`rank_within_rows` (near-equal medians tie, and the tie correction
+    counts them as ties).
 
     >>> r = friedman([[1, 2, 3], [1, 3, 2], [1, 2, 3], [2, 1, 3]])
     >>> r.sum_ranks.tolist(), round(r.statistic, 4)
     ([5.0, 8.0, 11.0], 4.5)
     """
-    ranks = rank_within_rows(matrix, missing=missing)
+    ranks = rank_within_rows(matrix, missing=missing, tie_tolerance=tie_tolerance, tie_decimals=tie_decimals)
     n, k = ranks.shape
     if n < 1 or k < 2:
         raise ValueError(f"need >= 1 problem and >= 2 algorithms, got {n} x {k}")

@@ -81,9 +81,10 @@ def suite_statistics(runs: pd.DataFrame, algorithms, reference: str | None = Non
     med = cost_matrix(d, "median", algorithms=algorithms)
     mean = cost_matrix(d, "mean", algorithms=algorithms)
     best = cost_matrix(d, "best", algorithms=algorithms)
-    fr = friedman(med, tie_correction=o["tie_correction"])
+    ties = {"tie_tolerance": float(o["tie_tolerance"]), "tie_decimals": o["tie_decimals"]}
+    fr = friedman(med, tie_correction=o["tie_correction"], **ties)
     srv = mean if o["sr_on"] == "mean" else med
-    sn = sne_sr(best, srv, sr_on=o["sr_on"])
+    sn = sne_sr(best, srv, sr_on=o["sr_on"], **ties)
     out = {"median": med, "mean": mean, "best": best, "friedman": fr, "sne_sr": sn,
            "wilcoxon": None, "categories": None, "posthoc": None}
     summ = pd.DataFrame(index=pd.Index(list(algorithms), name="algorithm"))
@@ -231,7 +232,8 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
             f, _ = resolve_names([pl], sub["planner"].unique())
             pl = f[0] if f else None
         try:
-            sr = sensitivity(runs, planner=pl, params=scfg.get("params"), tie_correction=o["tie_correction"])
+            sr = sensitivity(runs, planner=pl, params=scfg.get("params"), tie_correction=o["tie_correction"],
+                             tie_tolerance=float(o["tie_tolerance"]), tie_decimals=o["tie_decimals"])
             save_csv(sr.table, "sensitivity.csv")
             summ = {"planner": sr.planner, "params": sr.params, "best_variant": sr.best_variant,
                     "friedman": sr.friedman.summary(), "n_variants": int(len(sr.table))}

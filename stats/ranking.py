@@ -45,14 +45,18 @@ class SNESRResult:
     sr_on: str
 
 
-def sne_sr(best, sr_values, *, missing: str = "worst", sr_on: str = "mean") -> SNESRResult:
+def sne_sr(best, sr_values, *, missing: str = "worst", sr_on: str = "mean", tie_tolerance: float = 0.0,
+           tie_decimals: int | None = None) -> SNESRResult:
     """SNE-SR scores from a maps x algorithms matrix of best costs and one of
     mean costs (``sr_values``; ``sr_on`` only labels what it holds).
 
     A NaN best cost (no run of the algorithm produced a cost on that map)
     gets ne = 1, the worst value on any map; a NaN mean ranks last
     (``missing="worst"``). With ``missing="drop"`` maps with any NaN in
-    either matrix are left out of both parts.
+    either matrix are left out of both parts. ``tie_tolerance`` /
+    ``tie_decimals``: near-equal values of ``sr_values`` tie in the SR ranks
+    (:func:`stats.nonparametric.rank_within_rows`); SNE uses the costs as
+    they are.
 
     >>> best = pd.DataFrame({"A": [1.0, 2.0], "B": [2.0, 2.0]})
     >>> r = sne_sr(best, best)
@@ -70,7 +74,7 @@ def sne_sr(best, sr_values, *, missing: str = "worst", sr_on: str = "mean") -> S
     ne = b.div(mx, axis=0)
     ne = ne.where(b.notna(), 1.0)
     sne = 0.5 * ne.sum(axis=0)
-    ranks = rank_within_rows(s, missing="worst")
+    ranks = rank_within_rows(s, missing="worst", tie_tolerance=tie_tolerance, tie_decimals=tie_decimals)
     sr = 0.5 * ranks.sum(axis=0)
     t = pd.DataFrame({"sne": sne, "sr": sr})
     t["score1"] = relative_score(t["sne"])

@@ -110,10 +110,12 @@ class SensitivityResult:
 
 
 def sensitivity(runs: pd.DataFrame, *, planner: str | None = None, params: Sequence[str] | None = None,
-                tie_correction: bool = True) -> SensitivityResult:
+                tie_correction: bool = True, tie_tolerance: float = 0.0,
+                tie_decimals: int | None = None) -> SensitivityResult:
     """P_rl sensitivity (paper Section 6.1): the ``sensitivity`` study's runs,
     one configuration per ``variant`` (``key=value`` pairs), Friedman test on
-    the maps x configurations matrix of median costs."""
+    the maps x configurations matrix of median costs (near-equal medians
+    tie as in :func:`stats.nonparametric.rank_within_rows`)."""
     d = runs[runs["study"] == "sensitivity"]
     if planner is not None:
         d = d[d["planner"] == planner]
@@ -124,7 +126,7 @@ def sensitivity(runs: pd.DataFrame, *, planner: str | None = None, params: Seque
         d = d[d["planner"] == planner]
     variants = sorted(d["variant"].unique(), key=lambda v: tuple(sorted(parse_variant(v).items(), key=str)))
     mat = cost_matrix(d, "median", algorithms=variants, by="variant")
-    fr = friedman(mat, tie_correction=tie_correction)
+    fr = friedman(mat, tie_correction=tie_correction, tie_tolerance=tie_tolerance, tie_decimals=tie_decimals)
     t = fr.table().reset_index().rename(columns={"algorithm": "variant"})
     parsed = [parse_variant(v) for v in t["variant"]]
     keys = list(params) if params is not None else []

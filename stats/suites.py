@@ -14,7 +14,8 @@ Layout (every part optional; docs/statistics.md)::
       "convergence_top": 7,
       "options":        {"tie_correction": true, "wilcoxon_method": "approx",
                          "wilcoxon_tolerance": 1e-4, "alpha": 0.05,
-                         "posthoc": "nemenyi", "sr_on": "mean"}
+                         "posthoc": "nemenyi", "sr_on": "mean",
+                         "tie_tolerance": 1e-8, "tie_decimals": null}
     }
 
 Every top-level key other than the reserved ones (:data:`RESERVED`) whose
@@ -30,7 +31,7 @@ import re
 from pathlib import Path
 
 __all__ = ["METAHEURISTICS", "CLASSICAL", "DEFAULT_SUITES", "DEFAULT_OPTIONS", "RESERVED",
-           "load_suites", "suite_definitions", "options", "name_key", "resolve_names"]
+           "load_suites", "check_tie_options", "suite_definitions", "options", "name_key", "resolve_names"]
 
 #: Paper Table 2's 18 algorithms (16 metaheuristics, QSMODE, DQSMODE).
 METAHEURISTICS = ["GA", "DE", "SA", "PSO", "ABC", "CSO", "CSOA", "FA", "BAS", "TLBO", "GWO", "MFO",
@@ -45,6 +46,8 @@ DEFAULT_OPTIONS = {
     "alpha": 0.05,
     "posthoc": "nemenyi",         # or "conover"
     "sr_on": "mean",              # SNE-SR's SR ranks per-map mean costs (spec); "median" as the paper's numbers
+    "tie_tolerance": 1e-8,        # Friedman and SR ranks: values within this of each other tie (CEC convention)
+    "tie_decimals": None,         # or round to this many decimals before ranking (4: the paper's printed precision)
 }
 
 DEFAULT_SUITES = {
@@ -79,7 +82,21 @@ def load_suites(path: str | Path | None) -> dict:
     bad = set(cfg.get("options", {})) - set(DEFAULT_OPTIONS)
     if bad:
         raise ValueError(f"{path}: unknown option(s) {sorted(bad)}; valid: {sorted(DEFAULT_OPTIONS)}")
+    check_tie_options(cfg.get("options", {}), str(path))
     return cfg
+
+
+def check_tie_options(opts: dict, where: str = "options") -> None:
+    """Refuse a ``tie_tolerance`` that is not a number >= 0 and a
+    ``tie_decimals`` that is neither null nor an integer >= 0."""
+    if "tie_tolerance" in opts:
+        t = opts["tie_tolerance"]
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not t >= 0 or t == float("inf"):
+            raise ValueError(f"{where}: options.tie_tolerance must be a finite number >= 0, got {t!r}")
+    if "tie_decimals" in opts:
+        d = opts["tie_decimals"]
+        if d is not None and (isinstance(d, bool) or not isinstance(d, int) or d < 0):
+            raise ValueError(f"{where}: options.tie_decimals must be null or an integer >= 0, got {d!r}")
 
 
 def suite_definitions(cfg: dict) -> dict[str, dict]:

@@ -43,7 +43,11 @@ option; cma's own seeding is switched off). The budget is enforced by the
 problem, not by cma. When one of cma's termination criteria fires (e.g.
 tolfun, tolx, stagnation) before the budget is spent, the ES is restarted
 from a new uniform mean with the same settings; the number of restarts is
-recorded in ``info["restarts"]``.
+recorded in ``info["restarts"]``. ``restart=False`` ends the run at the
+first stop instead, as the 2001 algorithm does (no restarts); the budget
+left is then not used. docs/fidelity.md measures both, and the settings
+``rate_dimension="waypoints"`` (Table 1's c_c and c_cov in nd) and
+``popsize`` against the paper's ranking.
 """
 from __future__ import annotations
 
@@ -160,14 +164,22 @@ def cmaes_parameters(n: int, settings: dict) -> dict:
     lambda = 4 + floor(3 ln n), mu = floor(lambda / 2), c_c = 4/(n + 4),
     c_cov = 2/(n + sqrt 2)^2, c_sigma = 4/(n + 4), d_sigma = 1/c_sigma + 1.
 
+    ``settings["rate_dimension"] == "waypoints"`` puts nd = n / 2 (the number
+    of waypoints) for n in c_c and c_cov, as Table 1 of Reda et al. (2025)
+    writes them; the default "search" uses the search dimension n = 2 nd.
+
     >>> p = cmaes_parameters(10, CMAES.defaults)
     >>> p["popsize"], p["mu"], round(p["cc"], 4), round(p["c_cov"], 5), round(p["damps"], 2)
     (10, 5, 0.2857, 0.01535, 4.5)
+    >>> q = cmaes_parameters(10, {**CMAES.defaults, "rate_dimension": "waypoints"})
+    >>> round(q["cc"], 4), round(q["c_cov"], 5), q["popsize"]
+    (0.4444, 0.04861, 10)
     """
     lam = settings["popsize"] if settings["popsize"] is not None else 4 + int(math.floor(3 * math.log(n)))
     mu = settings["mu"] if settings["mu"] is not None else lam // 2
-    cc = settings["cc"] if settings["cc"] is not None else 4.0 / (n + 4.0)
-    c_cov = settings["c_cov"] if settings["c_cov"] is not None else 2.0 / (n + math.sqrt(2.0)) ** 2
+    nr = n / 2.0 if settings.get("rate_dimension", "search") == "waypoints" else float(n)
+    cc = settings["cc"] if settings["cc"] is not None else 4.0 / (nr + 4.0)
+    c_cov = settings["c_cov"] if settings["c_cov"] is not None else 2.0 / (nr + math.sqrt(2.0)) ** 2
     cs = settings["cs"] if settings["cs"] is not None else 4.0 / (n + 4.0)
     damps = settings["damps"] if settings["damps"] is not None else 1.0 / cs + 1.0
     lam, mu = int(lam), int(mu)
@@ -199,8 +211,9 @@ class CMAES(AskTellPlanner):
         "sigma0": 0.3,      # initial step size as a fraction of (ub - lb)
         "x0": "uniform",    # initial mean: uniform in the box or its centre
         "restart": True,    # restart on cma's termination criteria while budget remains
+        "rate_dimension": "search",  # n in c_c, c_cov: the search dimension; "waypoints": nd = n / 2 (Table 1)
     }
-    choices = {"x0": ("uniform", "centre")}
+    choices = {"x0": ("uniform", "centre"), "rate_dimension": ("search", "waypoints")}
 
     def setup(self, problem: Problem, rng: np.random.Generator) -> None:
         import cma

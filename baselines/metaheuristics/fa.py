@@ -15,6 +15,10 @@ of the reference implementation behind Koohi et al.'s settings. If no
 firefly is brighter than another (all costs equal), every firefly makes
 the random move x_i + alpha e instead, so the search never stalls.
 
+``distance="raw"`` uses r_ij = ||x_i - x_j|| without the normalisation
+(Yang 2009's form; with gamma = 1 on boxes several units wide the
+attraction then vanishes beyond about one unit), see docs/fidelity.md.
+
 Settings (paper Table 1): gamma = 1, beta0 = 2, alpha = 0.2 with damping
 ratio 0.98, exponent m = 2, uniform mutation range 0.05 (ub - lb),
 population 30.
@@ -43,12 +47,14 @@ class FA(AskTellPlanner):
         "alpha_damp": 0.98,  # alpha reduction per iteration (Table 1)
         "m": 2.0,            # distance exponent (Table 1)
         "delta_frac": 0.05,  # uniform mutation range, fraction of (ub - lb) (Table 1)
+        "distance": "normalised",  # r_ij / ||ub - lb|| (reference implementation); "raw": Yang's r_ij
     }
+    choices = {"distance": ("normalised", "raw")}
 
     def setup(self, problem, rng):
         self.lb, self.ub = problem.lb, problem.ub
         self.delta = self.settings["delta_frac"] * (self.ub - self.lb)
-        self.dmax = float(np.linalg.norm(self.ub - self.lb))
+        self.dmax = float(np.linalg.norm(self.ub - self.lb)) if self.settings["distance"] == "normalised" else 1.0
         self.alpha = self.settings["alpha"]
         self.X = None
 

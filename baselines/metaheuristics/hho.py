@@ -34,8 +34,17 @@ draws and the Levy steps of Eq. (9) stay numpy's calls, and the kernels
 perform the same floating-point operations in the same order as the array
 expressions they stand for, so seeded runs give the same numbers as a plain
 numpy formulation.
-t / T = FEs used / MaxFEs when the energies are drawn. All candidates,
-including Y and Z, are clipped to the box.
+t / T = FEs used / MaxFEs when the energies are drawn (``schedule="fes"``,
+the default). All candidates, including Y and Z, are clipped to the box.
+
+Two settings give the other readings of the schedule (docs/fidelity.md):
+``schedule="iterations"`` counts t in iterations against T = MaxFEs /
+pop_size, the iteration count of the authors' loop for a budget of N·T
+evaluations; since the dives spend more than N evaluations per iteration,
+the budget runs out before t reaches T and the energy never decays to 0.
+``energy_decay=False`` draws E uniformly from [-energy, energy] throughout
+(Table 1 of Reda et al. 2025 read literally: "escaping energy randomly
+varies between [-2, 2]").
 """
 from __future__ import annotations
 
@@ -180,7 +189,10 @@ class HHO(AskTellPlanner):
         "energy": 2.0,      # E = energy * E0 * (1 - t/T), E0 ~ U(-1, 1)  (Eq. 3)
         "levy_beta": 1.5,   # beta of the Levy flight (Eq. 9)
         "levy_scale": 0.01,  # the constant 0.01 of Eq. (9)
+        "schedule": "fes",   # t / T = FEs used / MaxFEs; "iterations": t iterations of T = MaxFEs / pop_size
+        "energy_decay": True,  # False: E ~ U(-energy, energy) without the factor (1 - t/T)
     }
+    choices = {"schedule": ("fes", "iterations")}
 
     def setup(self, problem: Problem, rng: np.random.Generator) -> None:
         if self.settings["pop_size"] < 1:
@@ -209,7 +221,12 @@ class HHO(AskTellPlanner):
         """Draw energies and move every hawk (Eqs. 1-12); prepares the dive candidates Y."""
         self._update_rabbit()
         p, s, n = self.problem, self.settings, self.n
-        limit = s["energy"] * max(0.0, 1.0 - p.fes / p.max_fes)
+        if not s["energy_decay"]:
+            limit = float(s["energy"])
+        elif s["schedule"] == "iterations":
+            limit = s["energy"] * max(0.0, 1.0 - self._generation / max(p.max_fes // n, 1))
+        else:
+            limit = s["energy"] * max(0.0, 1.0 - p.fes / p.max_fes)
         U = self.rng.random((9, n))        # E0, J, q, r, r1, r2, r3, r4, random hawk
         E, self._dive, self._Y = _hho_step(self.X, self.stale, self.rabbit, U, limit, self.lb, self.ub)
         self.last_energy, self.last_limit = E, limit

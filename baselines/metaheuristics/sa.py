@@ -11,6 +11,10 @@ Delta = (f_new - f_k) / |f_k| is the relative worsening. After
 ``max_sub_iter`` such sub-iterations at a fixed temperature, T <- alpha T
 and sigma <- sigma_damp sigma (the schedule of the reference implementation).
 
+``delta="absolute"`` uses Delta = f_new - f_k, the Metropolis rule of
+Kirkpatrick et al. on the cost itself (docs/fidelity.md); with T0 = 0.1 and
+path costs of 5 to 50 it accepts almost no worsening.
+
 Settings (paper Table 1): T0 = 0.1, alpha = 0.99, mu = 0.5, 5 neighbours per
 individual, 20 sub-iterations per temperature, population 30.
 """
@@ -42,7 +46,9 @@ class SA(AskTellPlanner):
         "max_sub_iter": 20,   # sub-iterations per temperature (Table 1)
         "sigma_frac": 0.1,    # initial mutation std, fraction of (ub - lb) (reference implementation)
         "sigma_damp": 0.98,   # mutation std reduction per temperature step (reference implementation)
+        "delta": "relative",  # Metropolis on (f_new - f) / |f| (reference implementation); "absolute": f_new - f
     }
+    choices = {"delta": ("relative", "absolute")}
 
     def setup(self, problem, rng):
         s = self.settings
@@ -69,7 +75,10 @@ class SA(AskTellPlanner):
         P = self.X.shape[0]
         order = np.argsort(f, kind="stable")[:P]
         Xn, fn = X[order], f[order]
-        delta = (fn - self.f) / np.maximum(np.abs(self.f), _TINY)
+        if self.settings["delta"] == "relative":
+            delta = (fn - self.f) / np.maximum(np.abs(self.f), _TINY)
+        else:
+            delta = fn - self.f
         with np.errstate(over="ignore"):
             p_acc = np.exp(-np.maximum(delta, 0.0) / self.T)
         accept = (fn <= self.f) | (self.rng.random(P) <= p_acc)

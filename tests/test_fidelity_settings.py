@@ -1,0 +1,131 @@
+"""The settings that test the rank differences from the paper (docs/fidelity.md):
+each one changes what its docstring says it changes, and the default keeps
+the standard form."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rp2b.problem import BudgetExhausted, Problem
+from rp2b.registry import get_planner
+
+
+def sphere(X):
+    return np.einsum("ij,ij->i", X, X)
+
+
+def start(name, dim=6, max_fes=3000, lo=-10.0, hi=10.0, seed=0, **settings):
+    p = Problem.from_function(sphere, lo * np.ones(dim), hi * np.ones(dim), max_fes)
+    algo = get_planner(name)(**settings)
+    algo.problem, algo.rng = p, np.random.default_rng(seed)
+    algo.setup(p, algo.rng)
+    return algo, p
+
+
+def drive(algo, p, on_tell=None):
+    try:
+        while True:
+            X = algo.ask()
+            stage = getattr(algo, "_stage", None)
+            algo.tell(X, p.evaluate(X))
+            if on_tell is not None:
+                on_tell(stage)
+    except BudgetExhausted:
+        pass
+
+
+@pytest.mark.parametrize("name, setting, standard", [
+    ("CMAES", "restart", True), ("CMAES", "rate_dimension", "search"), ("HHO", "schedule", "fes"),
+    ("HHO", "energy_decay", True), ("FA", "distance", "normalised"), ("SA", "delta", "relative")])
+def test_standard_form_is_the_default(name, setting, standard):
+    assert get_planner(name).defaults[setting] == standard
+
+
+@pytest.mark.parametrize("name, setting", [("HHO", "schedule"), ("FA", "distance"), ("SA", "delta"),
+                                           ("CMAES", "rate_dimension")])
+def test_unknown_reading_is_refused(name, setting):
+    from rp2b.planner import SettingsError
+    with pytest.raises(SettingsError, match=setting):
+        get_planner(name)(**{setting: "neither"})
+
+
+# ---------------------------------------------------------------------- HHO
+def _limits(**settings):
+    algo, p = start("HHO", max_fes=4000, **settings)
+    seen = []
+    drive(algo, p, lambda stage: seen.append((p.fes, algo.last_limit)) if stage == "move" else None)
+    return algo, p, seen
+
+
+def test_hho_energy_without_decay_spans_the_whole_range():
+    algo, p, seen = _limits(energy_decay=False)
+    assert {lim for _, lim in seen} == {2.0}
+    assert np.max(np.abs(algo.last_energy)) > 1.0      # exploration still happens at the end
+
+
+def test_hho_iteration_schedule_never_reaches_zero_energy():
+    algo, p, seen = _limits(schedule="iterations")
+    T = 4000 // 30
+    for t, (_, lim) in enumerate(seen):             # draw t + 1 follows t completed iterations (t from 0)
+        assert lim == pytest.approx(2.0 * (1.0 - t / T))
+    assert algo.iterations < T                     # the dives spend more than N evaluations an iteration
+    assert seen[-1][1] > 0.1
+    _, _, fes_seen = _limits()
+    assert fes_seen[-1][1] < seen[-1][1]           # the FE schedule decays further
+
+
+# ---------------------------------------------------------------------- FA
+def test_fa_raw_distance_weakens_attraction_on_a_wide_box():
+    norm, _ = start("FA", lo=-10, hi=10)
+    raw, _ = start("FA", lo=-10, hi=10, distance="raw")
+    assert norm.dmax == pytest.approx(math.sqrt(6) * 20) and raw.dmax == 1.0
+    # two fireflies 5 units apart: beta0 exp(-gamma r^2)
+    r = 5.0
+    assert 2.0 * math.exp(-(r / norm.dmax) ** 2) > 1.9 and 2.0 * math.exp(-(r / raw.dmax) ** 2) < 1e-10
+
+
+def test_fa_raw_distance_moves_follow_yangs_attraction():
+    algo, p = start("FA", dim=2, lo=-10, hi=10, distance="raw", alpha=0.0)
+    X0 = algo.ask()
+    algo.tell(X0, p.evaluate(X0))
+    Y = algo.ask()
+    I = algo.movers
+    j_best = int(np.argmin(algo.f))
+    # every move of a firefly far (> 10) from the brightest one barely changes it
+    far = [k for k, i in enumerate(I) if np.linalg.norm(algo.X[i] - algo.X[j_best]) > 10]
+    assert far
+    moves = Y[far] - algo.X[I[far]]
+    assert np.all(np.abs(moves) < 2.0)
+
+
+# ---------------------------------------------------------------------- SA
+@pytest.mark.parametrize("delta, expected", [("relative", math.exp(-0.01 / 0.1)), ("absolute", math.exp(-1 / 0.1))])
+def test_sa_metropolis_on_relative_or_absolute_worsening(delta, expected):
+    P = 4000
+    algo, _ = start("SA", dim=2, pop_size=P, delta=delta)
+    algo.X, algo.f = np.zeros((P, 2)), np.full(P, 100.0)
+    algo.T = 0.1
+    worse = np.full(P * algo.settings["n_move"], 101.0)       # every neighbour 1 % (1 unit) worse
+    algo.tell(np.ones((worse.size, 2)), worse)
+    accepted = float(np.mean(algo.f == 101.0))
+    assert accepted == pytest.approx(expected, abs=4 * math.sqrt(expected * (1 - expected) / P) + 1e-3)
+
+
+# ---------------------------------------------------------------------- CMAES
+def test_cmaes_without_restarts_stops_at_cmas_first_stop():
+    p = Problem.from_function(sphere, -1 * np.ones(2), np.ones(2), 3000)
+    algo = get_planner("CMAES")(restart=False)
+    algo.solve(p, np.random.default_rng(0))        # returns: no BudgetExhausted
+    assert algo.info["restarts"] == 0 and p.fes < 3000 and algo.es.stop()
+
+
+def test_cmaes_rates_in_waypoints_use_half_the_search_dimension():
+    algo, p = start("CMAES", dim=14, rate_dimension="waypoints")
+    nd = 7
+    assert algo.es.cc_dynamic == pytest.approx(4 / (nd + 4))
+    assert algo.es.c1_dynamic == pytest.approx(2 / (nd + math.sqrt(2)) ** 2)
+    assert algo.es.adapt_sigma.cs == pytest.approx(4 / (14 + 4))   # Table 1 gives no c_sigma: unchanged
+    assert algo.es.popsize == 4 + int(math.floor(3 * math.log(14)))
+
