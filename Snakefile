@@ -1,6 +1,6 @@
 # RP2B-24 benchmark: every planner on every map and seed, then the
 # statistics, the tables and figures, and the report (Reda et al. 2025).
-# Experiments: config/quick.yaml (default), config/smoke.yaml, config/paper.yaml;
+# Experiments: config/quick.yaml (default), config/smoke.yaml, config/full.yaml, config/paper.yaml;
 # choose one with --configfile. See README.md and config/README.md.
 from snakemake.utils import min_version
 

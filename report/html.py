@@ -23,6 +23,7 @@ import pandas as pd
 
 from stats.tidy import main_runs, map_order
 
+from .fidelity import fidelity_html, rank_differences
 from .paper import CITATION, median_agreement, paper_table, ranking_agreement, success_agreement
 from .tables import format_value
 
@@ -99,6 +100,7 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
 
     desc = pd.read_csv(sd / "descriptive.csv") if (sd / "descriptive.csv").exists() else None
     agreement_rows = []
+    fidelity_diffs, fidelity_taus = {}, {}
     for name, info in manifest.get("suites", {}).items():
         if not info.get("computed"):
             continue
@@ -117,6 +119,8 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
         if pt:
             paper = paper_table(pt)
             ag = ranking_agreement(summ, paper)
+            fidelity_diffs[name] = rank_differences(summ, paper, name)
+            fidelity_taus[name] = {c: (ag.get(c) or {}).get("tau") for c in ("friedman_rank", "sne_sr_rank")}
             m = ag["table"]
             cmp_ = pd.DataFrame({
                 "algorithm": m["algorithm_ours"],
@@ -162,6 +166,8 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
     ag_body = []
     if agreement_rows:
         ag_body.append("<h3>Rankings</h3>" + _table(pd.DataFrame(agreement_rows)))
+    if fidelity_diffs:
+        ag_body.append(fidelity_html(fidelity_diffs, fidelity_taus))
     if desc is not None:
         ma = median_agreement(desc)
         have = ma["ours"].notna()

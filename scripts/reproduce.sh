@@ -2,6 +2,7 @@
 # Install (if needed) and run an experiment end to end: runs, statistics,
 # tables, figures and the HTML report.
 #   bash scripts/reproduce.sh            # the quick reproduction (default)
+#   bash scripts/reproduce.sh full       # the full budget, 3 runs, no sensitivity/warm-start study
 #   bash scripts/reproduce.sh paper      # the full paper experiment
 #   bash scripts/reproduce.sh smoke      # the CI smoke run
 # Extra arguments go to snakemake (e.g. --cores 8, --profile profiles/slurm).
