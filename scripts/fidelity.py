@@ -118,8 +118,12 @@ def cmd_rank(args) -> int:
                          f"{cfg['experiment']})")
     base = pd.read_parquet(base_path)
     base = base[base["study"] == "main"]
-    names = ([v for v in args.variants.split(",") if v] if args.variants
-             else sorted(p.stem for p in STORE.glob("*.parquet")))
+    if args.variants == "-":
+        names = []
+    elif args.variants:
+        names = [v for v in args.variants.split(",") if v]
+    else:
+        names = sorted(p.stem for p in STORE.glob("*.parquet"))
     stored = {}
     for n in names:
         p = STORE / f"{n}.parquet"
@@ -173,7 +177,7 @@ def main(argv=None) -> int:
     r.add_argument("--runs", help="run indices (default: the experiment's runs)")
     k = sub.add_parser("rank", help="ranks and Kendall's tau with each variant in place of its planner")
     k.add_argument("--base", help="the experiment's tidy table (default: results/<experiment>/runs.parquet)")
-    k.add_argument("--variants", help="comma-separated stored variants (default: every stored one)")
+    k.add_argument("--variants", help="comma-separated stored variants (default: every stored one; - for none)")
     k.add_argument("--combine", action="append", help="comma-separated variants to put in together")
     k.add_argument("--tie-tolerance", type=float, help="override options.tie_tolerance")
     k.add_argument("--tie-decimals", type=int, help="override options.tie_decimals")
