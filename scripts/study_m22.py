@@ -43,6 +43,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", default="results/study_m22/runs.jsonl")
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--out", default=None, help="Markdown file for the table")
+    ap.add_argument("--report-only", action="store_true", help="only tabulate the runs already in --runs")
     a = ap.parse_args(argv)
     bad = [v for v in a.variants if v not in VARIANTS]
     if bad:
@@ -51,7 +52,7 @@ def main(argv=None) -> int:
     path = Path(a.runs)
     path.parent.mkdir(parents=True, exist_ok=True)
     done = {}
-    if a.resume and path.exists():
+    if (a.resume or a.report_only) and path.exists():
         for line in path.read_text().splitlines():
             d = json.loads(line)
             done[(d["variant"], d["run"])] = d
@@ -61,7 +62,7 @@ def main(argv=None) -> int:
         for label in a.variants:
             settings, opts = VARIANTS[label]
             for i in range(a.seeds):
-                if (label, i) in done:
+                if (label, i) in done or a.report_only:
                     continue
                 seed = derive_seed(a.base_seed, "MODE", "M22", i)
                 r = run("MODE", "M22", seed, settings=settings, **{"budget_scale": 1.0, **opts})
