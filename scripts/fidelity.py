@@ -13,6 +13,7 @@ experiment as run.
     python scripts/fidelity.py run CMAES restart=false --label CMAES-no-restart
     python scripts/fidelity.py rank [--out docs/fidelity_variants.csv]
     python scripts/fidelity.py rank --variants CMAES-no-restart,HHO-no-decay
+    python scripts/fidelity.py rank --base-records results/full/runs/main --common-maps
 
 ``--combine A,B`` (with ``rank``) puts several variants in at once (the
 paper-like settings of every algorithm together).
@@ -64,7 +65,8 @@ def cmd_run(args) -> int:
     runs = parse_runs(args.runs) if args.runs else list(range(int(cfg["runs"])))
     label = args.label or args.planner + "".join(f"-{k}={v}" for k, v in settings.items())
     STORE.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory() as d:
+    with tempfile.TemporaryDirectory(prefix=f"fidelity-{label}-") as d:
+        print(f"run records in {d} (`collect {label} {d}` stores them if the run is interrupted)", flush=True)
         recs = run_job(args.planner, [get_map(m) for m in maps], runs, base_seed=int(cfg.get("base_seed", 0)),
                        budget_scale=float(cfg["budget_scale"]), settings=settings,
                        cost_options=dict(cfg.get("cost") or {}), experiment=str(cfg["experiment"]),
@@ -76,6 +78,63 @@ def cmd_run(args) -> int:
     failed = int((df["status"] != "ok").sum())
     print(f"{out}: {len(df)} runs ({failed} failed), {df['wall_time'].sum():.0f} s of runs, "
           f"settings {json.dumps(settings, sort_keys=True)}")
+    return 0
+
+
+def records_frame(d: Path) -> pd.DataFrame:
+    """The tidy rows of every finished run record under ``d`` (``**/run*.json``)."""
+    recs = []
+    for f in sorted(d.rglob("run*.json")):
+        try:
+            recs.append(json.loads(f.read_text()))
+        except json.JSONDecodeError:
+            continue   # a record being written
+    if not recs:
+        raise SystemExit(f"error: {d}: no run records")
+    return records_to_frame(recs)
+
+
+def cmd_collect(args) -> int:
+    df = records_frame(Path(args.records))
+    df["variant"] = args.label
+    STORE.mkdir(parents=True, exist_ok=True)
+    out = STORE / f"{args.label}.parquet"
+    df.to_parquet(out, index=False)
+    print(f"{out}: {len(df)} finished runs of {df['planner'].iloc[0]} on {df['map'].nunique()} maps")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    """Per variant: its per-map median cost against its planner's as run, on the maps
+    where both have all their runs (better / equal within the tie tolerance / worse)."""
+    from stats.suites import options as suite_options
+    cfg = _config(args.config)
+    tol = float(suite_options(cfg.get("suites") or {})["tie_tolerance"])
+    n_runs = int(cfg["runs"])
+    base = records_frame(Path(args.base_records)) if args.base_records else \
+        pd.read_parquet(ROOT / f"results/{cfg['experiment']}/runs.parquet")
+    rows = []
+    for p in sorted(STORE.glob("*.parquet")):
+        v = pd.read_parquet(p)
+        planner = v["planner"].iloc[0]
+        b = base[(base["planner"] == planner) & (base["study"] == "main")]
+        med = {}
+        for name, d in (("standard", b), ("variant", v)):
+            g = d.groupby("map")
+            ok = g["run"].nunique() >= n_runs
+            med[name] = g["cost"].median()[ok]
+        both = med["standard"].index.intersection(med["variant"].index)
+        dlt = med["variant"][both] - med["standard"][both]
+        rel = dlt / med["standard"][both]
+        rows.append({"variant": p.stem, "planner": planner, "maps": len(both),
+                     "variant better": int((dlt < -tol).sum()), "equal": int((dlt.abs() <= tol).sum()),
+                     "variant worse": int((dlt > tol).sum()),
+                     "median relative change %": round(100 * float(rel.median()), 3) if len(both) else None,
+                     "mean relative change %": round(100 * float(rel.mean()), 2) if len(both) else None})
+    out = pd.DataFrame(rows)
+    print(out.to_string(index=False))
+    if args.out:
+        out.to_csv(args.out, index=False)
     return 0
 
 
@@ -112,11 +171,14 @@ def cmd_rank(args) -> int:
         options["tie_tolerance"] = args.tie_tolerance
     if args.tie_decimals is not None:
         options["tie_decimals"] = args.tie_decimals
-    base_path = Path(args.base or ROOT / f"results/{cfg['experiment']}/runs.parquet")
-    if not base_path.exists():
-        raise SystemExit(f"error: {base_path}: run the experiment first (bash scripts/reproduce.sh "
-                         f"{cfg['experiment']})")
-    base = pd.read_parquet(base_path)
+    if args.base_records:
+        base = records_frame(Path(args.base_records))
+    else:
+        base_path = Path(args.base or ROOT / f"results/{cfg['experiment']}/runs.parquet")
+        if not base_path.exists():
+            raise SystemExit(f"error: {base_path}: run the experiment first (bash scripts/reproduce.sh "
+                             f"{cfg['experiment']}), or rank on its finished runs with --base-records")
+        base = pd.read_parquet(base_path)
     base = base[base["study"] == "main"]
     if args.variants == "-":
         names = []
@@ -139,6 +201,22 @@ def cmd_rank(args) -> int:
                     stored[c] = pd.read_parquet(STORE / f"{c}.parquet")
             groups.append(("+".join(parts), parts))
     table = suite.get("paper_table", "table2")
+    if args.common_maps:
+        n_runs = int(cfg["runs"])
+        frames = [base[base["planner"].isin(suite["algorithms"])]] + list(stored.values())
+        keep = set(base["map"])
+        for f in frames:
+            for _, g in f.groupby("planner"):
+                done = g.groupby("map")["run"].nunique()
+                keep &= set(done[done >= n_runs].index)
+            missing = set(suite["algorithms"]) - set(f["planner"]) if f is frames[0] else set()
+            if missing:
+                raise SystemExit(f"error: no runs at all of {sorted(missing)}")
+        if not keep:
+            raise SystemExit("error: no map has all runs of every algorithm and variant")
+        base = base[base["map"].isin(keep)]
+        stored = {k: v[v["map"].isin(keep)] for k, v in stored.items()}
+        print(f"common maps ({len(keep)}): {', '.join(sorted(keep, key=lambda m: int(m[1:])))}")
     rows = []
     for label, parts in groups:
         r = ranks_with(base, [stored[p] for p in parts], suite, options)
@@ -175,8 +253,18 @@ def main(argv=None) -> int:
     r.add_argument("settings", nargs="*", help="key=value (JSON values: false, 30, \"waypoints\")")
     r.add_argument("--label", help="name of the stored variant (default: planner and settings)")
     r.add_argument("--runs", help="run indices (default: the experiment's runs)")
+    c = sub.add_parser("collect", help="store the finished runs of an interrupted `run` (its --run-dir)")
+    c.add_argument("label")
+    c.add_argument("records", help="folder of run records (MAP/runI.json)")
+    q = sub.add_parser("compare", help="each stored variant's per-map medians against its planner's")
+    q.add_argument("--base-records", help="finished run records of the experiment (instead of its tidy table)")
+    q.add_argument("--out", help="write the table as CSV")
     k = sub.add_parser("rank", help="ranks and Kendall's tau with each variant in place of its planner")
     k.add_argument("--base", help="the experiment's tidy table (default: results/<experiment>/runs.parquet)")
+    k.add_argument("--base-records", help="rank on the finished run records under this folder "
+                   "(results/<experiment>/runs/main) instead of the tidy table")
+    k.add_argument("--common-maps", action="store_true",
+                   help="only the maps on which every algorithm and variant has all its runs")
     k.add_argument("--variants", help="comma-separated stored variants (default: every stored one; - for none)")
     k.add_argument("--combine", action="append", help="comma-separated variants to put in together")
     k.add_argument("--tie-tolerance", type=float, help="override options.tie_tolerance")
@@ -184,7 +272,7 @@ def main(argv=None) -> int:
     k.add_argument("--show-ranks", action="store_true", help="print the full ranking of the experiment as run")
     k.add_argument("--out", help="write the table as CSV")
     args = ap.parse_args(argv)
-    return cmd_run(args) if args.cmd == "run" else cmd_rank(args)
+    return {"run": cmd_run, "collect": cmd_collect, "compare": cmd_compare, "rank": cmd_rank}[args.cmd](args)
 
 
 if __name__ == "__main__":
