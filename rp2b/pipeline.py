@@ -229,6 +229,12 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         jobs.extend(_rl_jobs(rl, registered, list(pool), overrides, per_job))
 
     suites = dict(config.get("suites") or {})
+    if isinstance(suites.get("options"), dict):
+        from stats.suites import check_tie_options
+        try:
+            check_tie_options(suites["options"], "suites")
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
     for name, suite in suites.items():
         if not isinstance(suite, dict):
             continue
