@@ -19,6 +19,9 @@ studies:
     enabled: false
   warm_start:
     enabled: false
+  # set explicitly: a study left out would be taken from config/quick.yaml, the default configfile
+  rl:
+    enabled: false
 suites:
   metaheuristics:
     algorithms: [GA, DE, SA, PSO, ABC, CSO, CSOA, FA, BAS, TLBO, GWO, MFO, WOA, HHO, CMAES, IMODEII, QSMODE, DQSMODE]
