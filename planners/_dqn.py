@@ -167,7 +167,6 @@ class DQNAgent:
             self.experienced = np.zeros((world.ny, world.nx, world.n_actions), bool)
         if self.untried_target:
             self._cells = np.zeros((int(memory), 2), np.int64)
-            self._cells2 = np.zeros((int(memory), 2), np.int64)
         self.opt = torch.optim.Adam(self.main.parameters(), lr=float(lr), fused=True)
         self.memory = ReplayMemory(memory)
         self.train_steps = 0
@@ -211,7 +210,6 @@ class DQNAgent:
             k = min(len(a), self.memory.capacity)
             pos = (self.memory.pos + np.arange(k)) % self.memory.capacity
             self._cells[pos] = s_i[-k:]
-            self._cells2[pos] = np.asarray(s2, np.int64)[-k:]
         self.memory.push(s, a, r, s2, done, w.origin, w.res, self._lo, self._span)
 
     def loss_on(self, idx: np.ndarray) -> torch.Tensor:
@@ -296,8 +294,8 @@ class DQNAgent:
         torch.save({"kind": "qnetwork", "n_actions": w.n_actions, "hidden": list(self.hidden),
                     "encoding": self.encoding, "fourier": self.fourier, "value_scale": self.value_scale,
                     "untried_target": self.untried_target,
-                    **({"experienced": torch.from_numpy(self.experienced), "cells": torch.from_numpy(self._cells),
-                        "cells2": torch.from_numpy(self._cells2)} if hasattr(self, "_cells") else {}),
+                    **({"experienced": torch.from_numpy(self.experienced), "cells": torch.from_numpy(self._cells)}
+                       if hasattr(self, "_cells") else {}),
                     "map_id": w.map.id, "bounds": [float(x) for x in (*self._lo, *self._span)],
                     "main": self.main.state_dict(), "target": self.target.state_dict(),
                     "optimizer": self.opt.state_dict(), "memory": self.memory.state(),
@@ -321,7 +319,6 @@ class DQNAgent:
         self.memory.load(d["memory"])
         if hasattr(self, "_cells") and "cells" in d and d["cells"].shape[0] == self._cells.shape[0]:
             self._cells[...] = d["cells"].numpy()
-            self._cells2[...] = d["cells2"].numpy()
         if self.untried_target and "experienced" in d and tuple(d["experienced"].shape) == self.experienced.shape:
             self.experienced[...] = d["experienced"].numpy()
         self.train_steps = int(d["train_steps"])

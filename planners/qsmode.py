@@ -158,17 +158,15 @@ class QSMODE(MODE):
         return self._free_flags.any_free(st.X, st.ids)
 
     def _mode2_transitions(self):
-        """Mode-2 transitions of the whole population, in population order.
+        """Mode-2 transitions (waypoint mode) of the whole population, in population order.
 
         With ``reward_cache`` the packed transition rows of every individual
         are kept by id, so only individuals new since the last Mode-2 phase
-        are turned into transitions and reward queries.
+        are turned into transitions and reward queries. (Cells mode learns
+        from the chains instead: :meth:`_learn_chains`.)
         """
         st = self.state
         X, ids = st.X, st.ids
-        if self.cells_mode:
-            self.chains.update(X, ids, st.f, self.blocked)
-            return self.chains.transitions(ids)
         world = self.world
         c = self._cache
         if not self.settings["reward_cache"] or c is None:
