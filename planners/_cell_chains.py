@@ -35,7 +35,7 @@ from .qlearning import _cell
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
 
-__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "pack_chains", "lookup_rewards", "store_rewards",
+__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "pack_chains",
            "action_index"]
 
 
@@ -235,40 +235,6 @@ def store_rewards_packed(R, miss, values, T):  # pragma: no cover - compiled
         v = T[t, 6]
         if not (v == v) or v == np.inf:
             T[t, 6] = R[int(T[t, 1]), int(T[t, 0]), int(T[t, 2])]
-
-
-@numba.njit(cache=True)
-def lookup_rewards(R, s, a):  # pragma: no cover - compiled
-    """Rewards of (s, a) from the table R (ny, nx, n_a) (NaN = not yet known).
-
-    Returns r (n,) (NaN where unknown) and the unknown (cell, action) pairs,
-    each once, as rows (ix, iy, a) in first-use order. The table entries of
-    the returned pairs are set to +inf (pending) so that a pair is listed once.
-    """
-    n = a.size
-    r = np.empty(n)
-    miss = np.empty((n, 3), np.int64)
-    k = 0
-    for t in range(n):
-        v = R[s[t, 1], s[t, 0], a[t]]
-        if v != v:
-            miss[k, 0] = s[t, 0]
-            miss[k, 1] = s[t, 1]
-            miss[k, 2] = a[t]
-            k += 1
-            R[s[t, 1], s[t, 0], a[t]] = np.inf
-        r[t] = v
-    return r, miss[:k]
-
-
-@numba.njit(cache=True)
-def store_rewards(R, miss, values, r, s, a):  # pragma: no cover - compiled
-    """Write the queried rewards into R, then fill the unknown entries of r from R."""
-    for k in range(miss.shape[0]):
-        R[miss[k, 1], miss[k, 0], miss[k, 2]] = values[k]
-    for t in range(a.size):
-        if not (r[t] == r[t]) or r[t] == np.inf:
-            r[t] = R[s[t, 1], s[t, 0], a[t]]
 
 
 class ChainCache:
@@ -488,29 +454,19 @@ class RewardTable:
         self.queried = 0
 
     def of(self, s, a) -> np.ndarray:
-        """Rewards of the moves (cells s (n, 2), actions a (n,)).
-
-        Without ``tabulate`` every move is a reward query (as the literal
-        reading's queries; the table is cleared after each call)."""
-        s = np.ascontiguousarray(s, np.int64)
-        a = np.ascontiguousarray(a, np.int64)
-        if not self.tabulate:
-            miss = np.stack([s[:, 0], s[:, 1], a], axis=1)
-            r = np.full(len(a), np.nan)
-            if len(a):
-                self._query(miss, r, s, a)
-                self.R[miss[:, 1], miss[:, 0], miss[:, 2]] = np.nan
-            return r
-        r, miss = lookup_rewards(self.R, s, a)
-        if len(miss):
-            self._query(miss, r, s, a)
-        return r
+        """Rewards of the moves (cells s (n, 2), actions a (n,)); see :meth:`fill_packed`."""
+        T = np.empty((len(a), 8))
+        T[:, 0:2] = s
+        T[:, 2] = a
+        self.fill_packed(T)
+        return T[:, 6].copy()
 
     def fill_packed(self, T: np.ndarray) -> None:
-        """Column 6 (the reward) of packed transition rows (see :func:`pack_chains`)."""
+        """Column 6 (the reward) of packed transition rows (see :func:`pack_chains`; columns 0-2,
+        the cell and the action, are read). Without ``tabulate`` every move is a reward query
+        (as the literal reading's queries) and nothing is kept."""
         if not self.tabulate:
-            ii = T[:, :3].astype(np.int64)
-            T[:, 6] = self.of(ii[:, 0:2], ii[:, 2])
+            T[:, 6] = self._values(T[:, :3].astype(np.int64))
             return
         miss = lookup_rewards_packed(self.R, T)
         if len(miss):
@@ -533,7 +489,3 @@ class RewardTable:
                 self.queried += self.problem.reward_queries - before
             vals[mv] = np.maximum(-(np.linalg.norm(B - w.goal_xy, axis=1) + seg), w.reward_floor)
         return vals
-
-    def _query(self, miss, r, s, a) -> None:
-        """Query the pairs ``miss`` (rows ix, iy, a), store them and fill r."""
-        store_rewards(self.R, miss, self._values(miss), r, s, a)
