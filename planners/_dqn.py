@@ -263,21 +263,17 @@ class DQNAgent:
 
         ``blocked`` replaces the occupancy grid as the cells a move may not enter; ``fresh``
         never re-enters a visited cell (see :meth:`GridWorld.rollout_waypoints`)."""
-        from .qlearning import greedy_rollout_mlp, greedy_rollout_net
+        from .qlearning import greedy_rollout_net
         w = self.world
         lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
         P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views
-        if blocked is None and not fresh and self.encoding == "xy":
-            out, n, ok = greedy_rollout_mlp(*P, self._lo, self._span,
-                                            w.origin, w.res, w.occ, w.start, w.goal, w.steps, int(c2_max))
-        else:
-            seen, stamp = w.fresh_stamp()
-            known = (self.experienced.reshape(-1, w.n_actions) if self.untried_target
-                     else np.zeros((0, w.n_actions), np.bool_))
-            out, n, ok = greedy_rollout_net(*P, self._lo, self._span, w.origin, w.res,
-                                            w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
-                                            int(c2_max), self.fourier, False, bool(fresh), seen, stamp,
-                                            known, self._q0s)
+        seen, stamp = w.fresh_stamp()
+        known = (self.experienced.reshape(-1, w.n_actions) if self.untried_target
+                 else np.zeros((0, w.n_actions), np.bool_))
+        out, n, ok = greedy_rollout_net(*P, self._lo, self._span, w.origin, w.res,
+                                        w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
+                                        int(c2_max), self.fourier, False, bool(fresh), seen, stamp,
+                                        known, self._q0s)
         return w.waypoints_of(out, n, ok, nd)
 
     def table(self) -> np.ndarray:

@@ -113,52 +113,6 @@ def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover -
 
 
 @numba.njit(cache=True)
-def greedy_rollout_mlp(W1, b1, W2, b2, W3, b3, lo, span, origin, res, occ, start, goal, steps,
-                       max_steps):  # pragma: no cover - compiled
-    """Algorithm 3 on a ReLU network Q(x, y) (DQSMODE), evaluated only at the visited cells.
-
-    W* are the layers' (out, in) weight matrices as torch stores them (float32
-    or float64; the arithmetic is float64); the input is the cell centre
-    scaled to [-1, 1] by ``lo``/``span``. Same contract as :func:`greedy_rollout`.
-    """
-    na = W3.shape[0]
-    out = np.empty((max_steps, 2), np.int64)
-    cx, cy = start[0], start[1]
-    h1 = np.empty(W1.shape[0])
-    h2 = np.empty(W2.shape[0])
-    n = 0
-    for _ in range(max_steps):
-        x0 = 2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0
-        x1 = 2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0
-        for j in range(W1.shape[0]):
-            v = float(b1[j]) + x0 * float(W1[j, 0]) + x1 * float(W1[j, 1])
-            h1[j] = v if v > 0.0 else 0.0
-        for j in range(W2.shape[0]):
-            v = float(b2[j])
-            for i in range(W2.shape[1]):
-                v += h1[i] * float(W2[j, i])
-            h2[j] = v if v > 0.0 else 0.0
-        best = 0
-        bv = -np.inf
-        for b in range(na):
-            v = float(b3[b])
-            for i in range(W3.shape[1]):
-                v += h2[i] * float(W3[b, i])
-            if v > bv:
-                bv = v
-                best = b
-        cx, cy, outcome = step(cx, cy, best, steps, goal, occ)
-        if outcome == AT_GOAL:
-            return out, n, True
-        if outcome == REFUSED:
-            continue
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
-    return out, n, False
-
-
-@numba.njit(cache=True)
 def _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp):  # pragma: no cover - compiled
     """The best-valued action from (cx, cy) whose cell is on the grid, not blocked and not seen
     in this rollout (``seen[iy, ix] == stamp``); -1 when there is none. Ties go to the lowest index."""
