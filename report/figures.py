@@ -365,13 +365,10 @@ def warm_start_figure(ws: pd.DataFrame, path: Path) -> Path | None:
 
 # ----------------------------------------------------------------------------- driver
 
-def warm_start_convergence(runs: pd.DataFrame, path: Path) -> Path | None:
-    """Median best-so-far of the cold and the warm runs against FEs, one panel per map."""
-    d = runs[(runs["study"] == "warm_start") & runs["variant"].isin(["cold", "warm"])]
-    d = d[d["trace_fes"].map(_has_trace)]
-    if not len(d):
-        return None
-    maps = list(dict.fromkeys(d["map"]))
+def _convergence_panels(d: pd.DataFrame, maps, series, title, suptitle: str, path: Path,
+                        legend_size: int = 7) -> Path:
+    """One log-log panel per map of median best-so-far curves. ``series(g)`` yields (label, colour,
+    runs) for the runs ``g`` of a map; ``title(m, g)`` is the panel's title."""
     ncols = min(len(maps), 4)
     nrows = int(np.ceil(len(maps) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.0 * nrows), squeeze=False)
@@ -379,24 +376,39 @@ def warm_start_convergence(runs: pd.DataFrame, path: Path) -> Path | None:
         g = d[d["map"] == m]
         budget = int(max(max(t) for t in g["trace_fes"]))
         grid = np.unique(np.round(np.logspace(0, np.log10(max(budget, 1)), 60)))
-        for variant, color in (("cold", "tab:blue"), ("warm", "tab:orange")):
-            gv = g[g["variant"] == variant]
+        for label, color, gv in series(g):
             if len(gv):
                 y = _median_curve(gv, grid)
                 ok = np.isfinite(y) & (y > 0)
-                ax.plot(grid[ok], y[ok], color=color, label=f"{variant} ({len(gv)} runs)", linewidth=1.6)
+                ax.plot(grid[ok], y[ok], color=color, label=label, linewidth=1.6)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_title(f"{m}: {', '.join(sorted(set(g['planner'])))}", fontsize=9)
+        ax.set_title(title(m, g), fontsize=9)
         ax.set_xlabel("function evaluations", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=legend_size)
     for ax in list(axes.flat)[len(maps):]:
         ax.axis("off")
     axes[0, 0].set_ylabel("median best-so-far cost")
-    fig.suptitle("cold against warm start: convergence", fontsize=10, y=1.0)
+    fig.suptitle(suptitle, fontsize=10, y=1.0)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     return _save(fig, path)
+
+
+def warm_start_convergence(runs: pd.DataFrame, path: Path) -> Path | None:
+    """Median best-so-far of the cold and the warm runs against FEs, one panel per map."""
+    d = runs[(runs["study"] == "warm_start") & runs["variant"].isin(["cold", "warm"])]
+    d = d[d["trace_fes"].map(_has_trace)]
+    if not len(d):
+        return None
+
+    def series(g):
+        for variant, color in (("cold", "tab:blue"), ("warm", "tab:orange")):
+            gv = g[g["variant"] == variant]
+            yield f"{variant} ({len(gv)} runs)", color, gv
+    return _convergence_panels(d, list(dict.fromkeys(d["map"])), series,
+                               lambda m, g: f"{m}: {', '.join(sorted(set(g['planner'])))}",
+                               "cold against warm start: convergence", path)
 
 
 def rl_convergence(runs: pd.DataFrame, maps, path: Path, curves=(("rl", "MODE", "MODE", "tab:gray"),
@@ -409,31 +421,13 @@ def rl_convergence(runs: pd.DataFrame, maps, path: Path, curves=(("rl", "MODE", 
     maps = [m for m in maps if ((d["study"] == "rl") & (d["map"] == m)).any()]
     if not maps:
         return None
-    ncols = min(len(maps), 4)
-    nrows = int(np.ceil(len(maps) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.0 * nrows), squeeze=False)
-    for ax, m in zip(axes.flat, maps):
-        g = d[d["map"] == m]
-        budget = int(max(max(t) for t in g["trace_fes"]))
-        grid = np.unique(np.round(np.logspace(0, np.log10(max(budget, 1)), 60)))
+
+    def series(g):
         for study, variant, label, color in curves:
             gv = g[(g["study"] == study) & (g["variant"] == variant)]
-            if len(gv):
-                y = _median_curve(gv, grid)
-                ok = np.isfinite(y) & (y > 0)
-                ax.plot(grid[ok], y[ok], color=color, label=f"{label} ({len(gv)})", linewidth=1.5)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_title(f"{m} ({g['category'].iloc[0]})", fontsize=9)
-        ax.set_xlabel("function evaluations", fontsize=8)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6)
-    for ax in list(axes.flat)[len(maps):]:
-        ax.axis("off")
-    axes[0, 0].set_ylabel("median best-so-far cost")
-    fig.suptitle("what the RL part adds: convergence (runs in brackets)", fontsize=10, y=1.0)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
-    return _save(fig, path)
+            yield f"{label} ({len(gv)})", color, gv
+    return _convergence_panels(d, maps, series, lambda m, g: f"{m} ({g['category'].iloc[0]})",
+                               "what the RL part adds: convergence (runs in brackets)", path, legend_size=6)
 
 
 def rl_goal_share(table: pd.DataFrame, path: Path) -> Path | None:
