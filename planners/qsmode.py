@@ -25,7 +25,7 @@ import numpy as np
 from rp2b.problem import Problem
 from rp2b.registry import register, register_variant
 
-from ._cell_chains import ChainCache, RewardTable
+from ._cell_chains import ChainCache, RewardTable, polyline_lengths
 from .mode import MODE
 from .qlearning import GridWorld, QTable, gather_cached, scatter_rows, valid_transitions
 
@@ -113,11 +113,11 @@ class QSMODE(MODE):
         self.blocked = self.world.occ.copy() if self.cells_mode else None
         self.table = RewardTable(self.world, problem) if s["reward_table"] else None
         chain_rewards = self.table if self.table is not None else RewardTable(self.world, problem, False)
-        # chains of the population: the Mode-2 transitions in cells mode, and in every mode the
-        # collision-free flags behind the rollout-success share
+        # cells mode: the population's chains (the Mode-2 transitions, and the collision-free flags
+        # behind the rollout-success share); waypoint mode keeps only those flags
         self.chains = ChainCache(self.world, problem.cost_model, chain_rewards, s["update_order"] == "backward",
                                  s["chain_paths"] == "collision_free", s["gamma"]) if self.cells_mode else None
-        self._free_flags = None if self.cells_mode else _FreeFlags(self.world, problem.cost_model)
+        self._free_flags = None if self.cells_mode else _FreeFlags(problem.cost_model)
         self.agent = self._make_agent(rng)
         self.warm_started = False
         if s["warm_start_path"]:
@@ -155,7 +155,7 @@ class QSMODE(MODE):
         st = self.state
         if self.chains is not None:
             return self.chains.any_free(st.X, st.ids, st.f, self.blocked)
-        return self._free_flags.any_free(st.X, st.ids)
+        return self._free_flags.any_free(st.X, st.ids, st.f)
 
     def _mode2_transitions(self):
         """Mode-2 transitions (waypoint mode) of the whole population, in population order.
@@ -322,22 +322,23 @@ class DQSMODE(QSMODE):
 
 class _FreeFlags:
     """Collision-free flags of the population's paths by individual id (waypoint-transition mode,
-    where no chains are kept; only the rollout-success share uses them)."""
+    where no chains are kept; only the rollout-success share uses them). The test is
+    :class:`ChainCache`'s: a path is collision free when its cost equals its length."""
 
-    def __init__(self, world, cost_model):
+    def __init__(self, cost_model):
         self.cost_model = cost_model
         self.flags: dict[int, bool] = {}
 
-    def any_free(self, X: np.ndarray, ids: np.ndarray) -> bool:
+    def any_free(self, X: np.ndarray, ids: np.ndarray, f: np.ndarray) -> bool:
         flags = self.flags
         new = [i for i, k in enumerate(ids.tolist()) if k not in flags]
         if len(flags) > 2 * len(ids) + 64:
             keep = set(ids.tolist())
             self.flags = flags = {k: v for k, v in flags.items() if k in keep}
         if new:
-            _, _, viol = self.cost_model.evaluate(X[new])   # the violation its evaluation computed
+            ok = polyline_lengths(self.cost_model.samples(X[new])) == f[new]
             for j, i in enumerate(new):
-                flags[int(ids[i])] = bool(viol[j] == 0.0)
+                flags[int(ids[i])] = bool(ok[j])
         return any(flags[k] for k in ids.tolist())
 
 
