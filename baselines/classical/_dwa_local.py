@@ -29,7 +29,25 @@ from numba import njit
 
 from ._geometry import clearance
 
-__all__ = ["clearance_grid", "wavefront", "score_samples", "REJECT"]
+__all__ = ["clearance_grid", "wavefront", "score_samples", "REJECT", "TABLE1", "lattice"]
+
+#: DWA's settings in the paper's Table 1 (both DWA planners), and the control-step cap
+TABLE1 = {
+    "v_max": 1.0,               # m/s (Table 1)
+    "v_min": -0.5,              # m/s (Table 1)
+    "v_resolution": 0.01,       # (Table 1)
+    "omega_max": math.pi / 4,   # rad/s (Table 1); omega_min = -omega_max
+    "omega_resolution": 0.1,    # (Table 1)
+    "dt": 0.1,                  # s: control period and simulation step (Table 1)
+    "max_iterations": 1000,     # control steps (Section 7 trial runs)
+}
+
+def lattice(lo: float, hi: float, res: float) -> np.ndarray:
+    """The multiples of ``res`` in [lo, hi] (a velocity window's samples; 1e-9 absorbs rounding)."""
+    k0 = math.ceil(lo / res - 1e-9)
+    k1 = math.floor(hi / res + 1e-9)
+    return np.arange(k0, k1 + 1) * res
+
 
 #: score of a rejected trajectory
 REJECT = -1.0

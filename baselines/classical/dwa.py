@@ -62,17 +62,11 @@ from rp2b.planner import Planner, PolylinePlan, SettingsError
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._dwa_local import clearance_grid, score_samples, wavefront
+from ._dwa_local import TABLE1, clearance_grid, lattice, score_samples, wavefront
 from ._geometry import obstacle_arrays, segment_free
 from ._gridsearch import search_grid
 
 STOP_REASONS = ("goal", "goal_blocked", "no_valid_trajectory", "iteration_cap", "collision", "no_global_plan")
-
-
-def _lattice(lo: float, hi: float, res: float) -> np.ndarray:
-    k0 = math.ceil(lo / res - 1e-9)
-    k1 = math.floor(hi / res + 1e-9)
-    return np.arange(k0, k1 + 1) * res
 
 
 def densify(points: np.ndarray, spacing: float) -> np.ndarray:
@@ -103,13 +97,7 @@ class DWA(Planner):
     reference = ("Fox, Burgard & Thrun 1997 (IEEE RAM 4:23); ROS move_base + dwa_local_planner "
                  "(Marder-Eppstein et al. 2010); Kong & Cheng 2023; Chang et al. 2021; Reda et al. 2025, Table 1")
     defaults = {
-        "v_max": 1.0,               # m/s (Table 1)
-        "v_min": -0.5,              # m/s (Table 1)
-        "v_resolution": 0.01,       # (Table 1)
-        "omega_max": math.pi / 4,   # rad/s (Table 1); omega_min = -omega_max
-        "omega_resolution": 0.1,    # (Table 1)
-        "dt": 0.1,                  # s: control period and simulation step (Table 1)
-        "max_iterations": 1000,     # control steps (Section 7 trial runs)
+        **TABLE1,                   # Table 1 velocity limits, resolutions and dt
         # global plan: our A* (Table 1's grid)
         "plan_resolution": 0.15,
         "plan_clearance": 0.3,      # m: global grid cells whose centre is closer to an obstacle are occupied
@@ -215,9 +203,9 @@ class DWA(Planner):
                     front = cells[-1:]  # off the window or on an obstacle cell: the local goal itself
                 front_grid = wavefront(obstacle, i0, j0, i1 - i0, j1 - j0, front)
                 align = path_scale if math.hypot(lgx - x, lgy - y) > fpd else 0.0
-                vs = _lattice(max(s["v_min"], v - s["accel_v"] * dt), min(s["v_max"], v + s["accel_v"] * dt),
+                vs = lattice(max(s["v_min"], v - s["accel_v"] * dt), min(s["v_max"], v + s["accel_v"] * dt),
                               s["v_resolution"])
-                ws = _lattice(max(-s["omega_max"], w - s["accel_omega"] * dt),
+                ws = lattice(max(-s["omega_max"], w - s["accel_omega"] * dt),
                               min(s["omega_max"], w + s["accel_omega"] * dt), s["omega_resolution"])
                 V, W = (q.ravel() for q in np.meshgrid(vs, ws, indexing="ij"))
                 keep = (np.abs(V) + 1e-4 >= s["min_trans_vel"]) | (np.abs(W) + 1e-4 >= s["min_rot_vel"])

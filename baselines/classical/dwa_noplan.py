@@ -50,13 +50,8 @@ from rp2b.planner import Planner, PolylinePlan
 from rp2b.problem import Problem
 from rp2b.registry import register
 
+from ._dwa_local import TABLE1, lattice
 from ._geometry import obstacle_arrays, segment_free
-
-
-def _lattice(lo: float, hi: float, res: float) -> np.ndarray:
-    k0 = math.ceil(lo / res - 1e-9)
-    k1 = math.floor(hi / res + 1e-9)
-    return np.arange(k0, k1 + 1) * res
 
 
 def _min_distance(X: np.ndarray, Y: np.ndarray, circles: np.ndarray, rects: np.ndarray) -> np.ndarray:
@@ -86,13 +81,7 @@ class DWANoPlan(Planner):
                  "Reda et al. 2025, Table 1")
     choices = {"clearance_term": ("arc", "min_distance")}
     defaults = {
-        "v_max": 1.0,               # m/s (Table 1)
-        "v_min": -0.5,              # m/s (Table 1)
-        "v_resolution": 0.01,       # (Table 1)
-        "omega_max": math.pi / 4,   # rad/s (Table 1); omega_min = -omega_max
-        "omega_resolution": 0.1,    # (Table 1)
-        "dt": 0.1,                  # s (Table 1)
-        "max_iterations": 1000,     # control steps (Section 7 trial runs)
+        **TABLE1,                   # Table 1 velocity limits, resolutions and dt
         # open in the paper, our choices (docs/classical.md)
         "accel_v": 1.0,             # m/s^2: window +-0.1 m/s, 21 speeds
         "accel_omega": 5.0,         # rad/s^2: window +-0.5 rad/s, up to 11 turn rates
@@ -134,9 +123,9 @@ class DWANoPlan(Planner):
                 else:
                     reason = "goal_blocked"
                 break
-            vs = _lattice(max(s["v_min"], v - s["accel_v"] * dt), min(s["v_max"], v + s["accel_v"] * dt),
+            vs = lattice(max(s["v_min"], v - s["accel_v"] * dt), min(s["v_max"], v + s["accel_v"] * dt),
                           s["v_resolution"])
-            ws = _lattice(max(-s["omega_max"], w - s["accel_omega"] * dt),
+            ws = lattice(max(-s["omega_max"], w - s["accel_omega"] * dt),
                           min(s["omega_max"], w + s["accel_omega"] * dt), s["omega_resolution"])
             V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
             # trajectories: heading theta_k = th + W k dt drives step k
