@@ -129,3 +129,13 @@ def test_cmaes_rates_in_waypoints_use_half_the_search_dimension():
     assert algo.es.adapt_sigma.cs == pytest.approx(4 / (14 + 4))   # Table 1 gives no c_sigma: unchanged
     assert algo.es.popsize == 4 + int(math.floor(3 * math.log(14)))
 
+
+
+def test_cmaes_popsize_factor_multiplies_the_default_population():
+    algo, p = start("CMAES", dim=14, popsize_factor=10)
+    lam = 10 * (4 + int(math.floor(3 * math.log(14))))
+    assert algo.es.popsize == lam and algo.params["mu"] == lam // 2
+    X = algo.ask()
+    assert X.shape == (lam, 14)
+    fixed, _ = start("CMAES", dim=14, popsize=30, popsize_factor=10)   # an explicit popsize wins
+    assert fixed.es.popsize == 30

@@ -46,8 +46,8 @@ from a new uniform mean with the same settings; the number of restarts is
 recorded in ``info["restarts"]``. ``restart=False`` ends the run at the
 first stop instead, as the 2001 algorithm does (no restarts); the budget
 left is then not used. docs/fidelity.md measures both, and the settings
-``rate_dimension="waypoints"`` (Table 1's c_c and c_cov in nd) and
-``popsize`` against the paper's ranking.
+``rate_dimension="waypoints"`` (Table 1's c_c and c_cov in nd),
+``popsize`` and ``popsize_factor`` against the paper's ranking.
 """
 from __future__ import annotations
 
@@ -164,6 +164,13 @@ def cmaes_parameters(n: int, settings: dict) -> dict:
     lambda = 4 + floor(3 ln n), mu = floor(lambda / 2), c_c = 4/(n + 4),
     c_cov = 2/(n + sqrt 2)^2, c_sigma = 4/(n + 4), d_sigma = 1/c_sigma + 1.
 
+    ``settings["popsize_factor"]`` multiplies the default lambda (ignored when
+    ``popsize`` is given): 10 is the population of Heris's (Yarpiz) CMA-ES,
+    lambda = 10 (4 + round(3 ln n)) (here with floor, as the default: the two
+    differ by 10 where the fraction of 3 ln n is 0.5 or more), the
+    implementation family of the paper's Heris-style baselines
+    (docs/fidelity.md).
+
     ``settings["rate_dimension"] == "waypoints"`` puts nd = n / 2 (the number
     of waypoints) for n in c_c and c_cov, as Table 1 of Reda et al. (2025)
     writes them; the default "search" uses the search dimension n = 2 nd.
@@ -174,8 +181,13 @@ def cmaes_parameters(n: int, settings: dict) -> dict:
     >>> q = cmaes_parameters(10, {**CMAES.defaults, "rate_dimension": "waypoints"})
     >>> round(q["cc"], 4), round(q["c_cov"], 5), q["popsize"]
     (0.4444, 0.04861, 10)
+    >>> cmaes_parameters(10, {**CMAES.defaults, "popsize_factor": 10})["popsize"]
+    100
     """
-    lam = settings["popsize"] if settings["popsize"] is not None else 4 + int(math.floor(3 * math.log(n)))
+    if settings["popsize"] is not None:
+        lam = settings["popsize"]
+    else:
+        lam = int(settings.get("popsize_factor", 1)) * (4 + int(math.floor(3 * math.log(n))))
     mu = settings["mu"] if settings["mu"] is not None else lam // 2
     nr = n / 2.0 if settings.get("rate_dimension", "search") == "waypoints" else float(n)
     cc = settings["cc"] if settings["cc"] is not None else 4.0 / (nr + 4.0)
@@ -200,7 +212,8 @@ class CMAES(AskTellPlanner):
                  "Evolution Strategies, Evolutionary Computation 9(2):159-195, 2001")
     kind = "waypoint"
     defaults = {
-        "popsize": None,    # lambda; None = 4 + floor(3 ln n)
+        "popsize": None,    # lambda; None = popsize_factor * (4 + floor(3 ln n))
+        "popsize_factor": 1,  # 10: the population of Heris's (Yarpiz) CMA-ES
         "mu": None,         # parents; None = lambda // 2
         "cc": None,         # None = 4 / (n + 4)
         "c_cov": None,      # rank-one learning rate; None = 2 / (n + sqrt 2)^2
