@@ -28,7 +28,9 @@ import math
 import numba
 import numpy as np
 
-from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
+from rp2b.kernels import _segment_hits_circle, _segment_hits_rect, batch_spline_samples
+
+from rp2b.spline import as_population
 
 from .qlearning import _cell
 
@@ -237,6 +239,80 @@ def store_rewards_packed(R, miss, values, T):  # pragma: no cover - compiled
             T[t, 6] = R[int(T[t, 1]), int(T[t, 0]), int(T[t, 2])]
 
 
+@numba.njit(cache=True)
+def new_chains(X, f, start, goal, t, s, seg, loc, origin, res, nx, ny, goal_cell, circles, rects, four,
+               free_only, act, backward, blocked, clear, R, tabulate):  # pragma: no cover - compiled
+    """The first half of :meth:`ChainCache.update` in one call, for the new individuals X (P, nd, 2)
+    with costs f: their spline points (the cost model's :func:`batch_spline_samples`), the
+    collision-free flags (cost equals length, :func:`polyline_lengths`), the chains of the
+    selected paths (the free ones, or all without ``free_only``; :func:`path_chains`), their
+    packed rows (:func:`pack_chains`, clearing ``blocked`` along them with ``clear``) and, with
+    ``tabulate``, the rewards known to the table R with the pairs still to query
+    (:func:`lookup_rewards_packed`). Returns ok (P,), sel, T, offsets, reached, miss."""
+    P = X.shape[0]
+    Q = np.empty((P, s.shape[0], 2))
+    batch_spline_samples(X, start, goal, t, s, seg, loc, Q)
+    L = polyline_lengths(Q)
+    ok = np.empty(P, np.bool_)
+    n = 0
+    for p in range(P):
+        ok[p] = L[p] == f[p]
+        if ok[p] or not free_only:
+            n += 1
+    sel = np.empty(n, np.int64)
+    k = 0
+    for p in range(P):
+        if ok[p] or not free_only:
+            sel[k] = p
+            k += 1
+    if n == 0:
+        return ok, sel, np.empty((0, N_COLS)), np.zeros(1, np.int64), np.zeros(0, np.bool_), np.empty((0, 3), np.int64)
+    Qs = Q if n == P else Q[sel]
+    cells, offsets, reached, _ = path_chains(Qs, origin, res, nx, ny, goal_cell, circles, rects, four, ok[sel])
+    T = pack_chains(cells, offsets, act, goal_cell, backward, blocked, clear)
+    if tabulate:
+        miss = lookup_rewards_packed(R, T)
+    else:
+        miss = np.empty((0, 3), np.int64)
+    return ok, sel, T, offsets, reached, miss
+
+
+@numba.njit(cache=True)
+def store_chains(T, offsets, reached, gamma, backward, pool, at, sid, start, count):  # pragma: no cover
+    """The second half of :meth:`ChainCache.update`: the returns of the packed rows T
+    (:func:`chain_returns`), the rows copied into ``pool`` from row ``at`` on, and the start and
+    count of each chain's individual ``sid[p]``."""
+    P = offsets.size - 1
+    counts = np.empty(P, np.int64)
+    for p in range(P):
+        counts[p] = max(offsets[p + 1] - offsets[p] - 1, 0)
+    chain_returns(T, counts, reached, gamma, backward)
+    for u in range(T.shape[0]):
+        for c in range(T.shape[1]):
+            pool[at + u, c] = T[u, c]
+    pos = at
+    for p in range(P):
+        start[sid[p]] = pos
+        count[sid[p]] = counts[p]
+        pos += counts[p]
+
+
+@numba.njit(cache=True)
+def compact_pool(pool, live, start, count, out):  # pragma: no cover - compiled
+    """The rows of the individuals ``live`` into ``out``, one after another, their starts updated;
+    returns the rows used."""
+    pos = 0
+    for i in live:
+        c = count[i]
+        s0 = start[i]
+        for u in range(c):
+            for k in range(pool.shape[1]):
+                out[pos + u, k] = pool[s0 + u, k]
+        start[i] = pos
+        pos += c
+    return pos
+
+
 class ChainCache:
     """Cell-grain transitions of the population, kept per individual id (the learning RL part).
 
@@ -290,24 +366,18 @@ class ChainCache:
             b[:n] = a
             setattr(self, name, b)
 
-    def _append(self, rows: np.ndarray, ids: np.ndarray) -> int:
-        """Room for ``len(rows)`` rows at the end of the pool (compacting to the live ``ids``)."""
-        k = len(rows)
+    def _reserve(self, k: int, ids: np.ndarray) -> int:
+        """Room for ``k`` rows at the end of the pool, compacting it to the live ``ids`` when full
+        (with room for several more updates, so that compactions stay rare); returns the first row."""
         if self.used + k > len(self.pool):
             live = ids[self.known[ids]]
             need = int(self.count[live].sum()) + k
-            pool = np.empty((max(2 * need, 4096), N_COLS))
-            pos = 0
-            for i in live.tolist():
-                c = int(self.count[i])
-                pool[pos:pos + c] = self.pool[self.start[i]:self.start[i] + c]
-                self.start[i] = pos
-                pos += c
+            pool = np.empty((max(8 * need, 4096), N_COLS))
+            self.used = int(compact_pool(self.pool, live, self.start, self.count, pool))
             self.known[:] = False
             self.known[live] = True
-            self.pool, self.used = pool, pos
+            self.pool = pool
         at = self.used
-        self.pool[at:at + k] = rows
         self.used += k
         return at
 
@@ -317,33 +387,34 @@ class ChainCache:
         A path is collision free when its cost equals its length (cost = L (1 + beta V), cost.md):
         the spline points are the ones its evaluation scored, and their length is summed in the
         cost kernel's order, so the test is exact (up to a violation so small that beta V does not
-        change 1 + beta V in double precision, below about 1e-18)."""
+        change 1 + beta V in double precision, below about 1e-18). Two compiled calls
+        (:func:`new_chains`, :func:`store_chains`) around the reward queries of pairs not yet in
+        the table."""
         ids = np.asarray(ids, np.int64)
         self._grow_ids(int(ids.max()))
         new = np.flatnonzero(~self.known[ids])
         if not new.size:
             return
         nid = ids[new]
-        Q = self.cost_model.samples(X[new])
-        ok = polyline_lengths(Q) == np.asarray(f, float)[new]
+        cm, w, rw = self.cost_model, self.world, self.rewards
+        Xn = as_population(X[new])
+        t, seg, loc = cm._grid(Xn.shape[1] + 2)
+        ok, sel, packed, offsets, reached, miss = new_chains(
+            Xn, np.asarray(f, float)[new], cm.start, cm.goal, t, cm._s, seg, loc, w.origin, w.res, w.nx, w.ny,
+            w.goal, self._circles, self._rects, self.four, self.free_only, self.act, self.backward,
+            blocked if blocked is not None else self._no_mask, blocked is not None, rw.R, rw.tabulate)
         self.free[nid] = ok
         self.known[nid] = True
         self.count[nid] = 0
-        sel = np.flatnonzero(ok) if self.free_only else np.arange(len(new))
         if not sel.size:
             return
-        w = self.world
-        cells, offsets, reached, _ = path_chains(Q[sel] if len(sel) < len(new) else Q, w.origin, w.res, w.nx,
-                                                 w.ny, w.goal, self._circles, self._rects, self.four, ok[sel])
-        packed = pack_chains(cells, offsets, self.act, w.goal, self.backward,
-                             blocked if blocked is not None else self._no_mask, blocked is not None)
-        self.rewards.fill_packed(packed)
-        counts = np.maximum(np.diff(offsets) - 1, 0)
-        chain_returns(packed, counts, reached.astype(np.bool_), self.gamma, self.backward)
-        at = self._append(packed, ids)
-        sid = nid[sel]
-        self.count[sid] = counts
-        self.start[sid] = at + np.concatenate([[0], np.cumsum(counts)[:-1]])
+        if not rw.tabulate:
+            packed[:, 6] = rw._values(packed[:, :3].astype(np.int64))
+        elif len(miss):
+            store_rewards_packed(rw.R, miss, rw._values(miss), packed)
+        at = self._reserve(len(packed), ids)
+        store_chains(packed, offsets, reached, self.gamma, self.backward, self.pool, at, nid[sel],
+                     self.start, self.count)
         self.chains_built += len(sel)
 
     def any_free(self, X: np.ndarray, ids: np.ndarray, f: np.ndarray, blocked: np.ndarray | None) -> bool:

@@ -37,20 +37,31 @@ BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
 
 
 @numba.njit(cache=True)
-def _forward(E, b1, W2, b2, W3, b3, row, h1, h2, q):  # pragma: no cover - compiled
+def _forward(E, b1, W2T, b2, W3T, b3, row, h1, h2, q):  # pragma: no cover - compiled
+    """One cell's forward pass. ``W2T``, ``W3T`` are the transposed (input-major) weights, so the
+    inner loops run over outputs and vectorise; each output's sum still adds its inputs in index
+    order, as the row-major loops did. Inactive (zero) ReLU units are skipped: their terms are
+    +-0 and leave every nonzero sum unchanged."""
     for j in range(b1.size):
         v = E[row, j] + b1[j]
         h1[j] = v if v > 0.0 else 0.0
     for j in range(b2.size):
-        v = b2[j]
-        for i in range(b1.size):
-            v += W2[j, i] * h1[i]
-        h2[j] = v if v > 0.0 else 0.0
+        h2[j] = b2[j]
+    for i in range(b1.size):
+        x = h1[i]
+        if x != 0.0:
+            for j in range(b2.size):
+                h2[j] += W2T[i, j] * x
+    for j in range(b2.size):
+        if not h2[j] > 0.0:
+            h2[j] = 0.0
     for k in range(b3.size):
-        v = b3[k]
-        for i in range(b2.size):
-            v += W3[k, i] * h2[i]
-        q[k] = v
+        q[k] = b3[k]
+    for i in range(b2.size):
+        x = h2[i]
+        if x != 0.0:
+            for k in range(b3.size):
+                q[k] += W3T[i, k] * x
 
 
 @numba.njit(cache=True)
@@ -60,8 +71,10 @@ def forward_cells(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
     h1 = np.empty(b1.size)
     h2 = np.empty(b2.size)
     q = np.empty(b3.size)
+    W2T = np.ascontiguousarray(W2.T)
+    W3T = np.ascontiguousarray(W3.T)
     for t in range(rows.size):
-        _forward(E, b1, W2, b2, W3, b3, rows[t], h1, h2, q)
+        _forward(E, b1, W2T, b2, W3T, b3, rows[t], h1, h2, q)
         out[t] = q
     return out
 
@@ -102,14 +115,18 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     t2 = np.empty(H2)
     tq = np.empty(A)
     y = np.empty(B)
+    W2T = np.ascontiguousarray(W2.T)
+    W3T = np.ascontiguousarray(W3.T)
+    TW2T = np.ascontiguousarray(TW2.T)
+    TW3T = np.ascontiguousarray(TW3.T)
     for i in range(B):
-        _forward(E, b1, W2, b2, W3, b3, rows[i], h1[i], h2[i], q[i])
+        _forward(E, b1, W2T, b2, W3T, b3, rows[i], h1[i], h2[i], q[i])
         if G[i] == G[i]:
             y[i] = G[i] / scale
         else:
             fut = 0.0
             if not done[i]:
-                _forward(TE, Tb1, TW2, Tb2, TW3, Tb3, rows2[i], t1, t2, tq)
+                _forward(TE, Tb1, TW2T, Tb2, TW3T, Tb3, rows2[i], t1, t2, tq)
                 fut = tq[0]
                 for k in range(1, A):
                     if tq[k] > fut:
@@ -148,25 +165,36 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     gE = np.zeros((nu, H1))
     dh2 = np.empty(H2)
     dh1 = np.empty(H1)
+    # Every sum adds its terms in the order of the row-major loops (k, then j, ...); the loops
+    # are nested so that the inner one runs over independent outputs. Zero factors (untouched
+    # outputs, inactive ReLU units) are skipped: their products are +-0, which leave the sums
+    # (all started at +0) unchanged.
     for i in range(B):
+        for j in range(H2):
+            dh2[j] = 0.0
         for k in range(A):
             g = dq[i, k]
             gb3[k] += g
-            for j in range(H2):
-                gW3[k, j] += g * h2[i, j]
-        for j in range(H2):
-            s = 0.0
-            for k in range(A):
-                s += W3[k, j] * dq[i, k]
-            dh2[j] = s if h2[i, j] > 0.0 else 0.0
-            gb2[j] += dh2[j]
-            for l in range(H1):
-                gW2[j, l] += dh2[j] * h1[i, l]
+            if g != 0.0:
+                for j in range(H2):
+                    gW3[k, j] += g * h2[i, j]
+                for j in range(H2):
+                    dh2[j] += W3[k, j] * g
         for l in range(H1):
-            s = 0.0
-            for j in range(H2):
-                s += W2[j, l] * dh2[j]
-            dh1[l] = s if h1[i, l] > 0.0 else 0.0
+            dh1[l] = 0.0
+        for j in range(H2):
+            if not h2[i, j] > 0.0:
+                dh2[j] = 0.0
+            d = dh2[j]
+            gb2[j] += d
+            if d != 0.0:
+                for l in range(H1):
+                    gW2[j, l] += d * h1[i, l]
+                for l in range(H1):
+                    dh1[l] += W2[j, l] * d
+        for l in range(H1):
+            if not h1[i, l] > 0.0:
+                dh1[l] = 0.0
             gb1[l] += dh1[l]
             gE[slot[i], l] += dh1[l]
     bc1 = 1.0 - BETA1 ** step
@@ -206,6 +234,7 @@ class CellDQN:
         if q0 != 0.0:
             self.P[5][:] = self.q0s            # the pessimistic start
         self.T = [p.copy() for p in self.P]
+        self._touched: list[np.ndarray] | None = []   # batch rows of E since the last target copy (None: all)
         self.M = [np.zeros_like(p) for p in self.P]
         self.V = [np.zeros_like(p) for p in self.P]
         cap = int(memory)
@@ -256,10 +285,25 @@ class CellDQN:
             self.last_loss = float(train_kernel(P, T, M, V, rows, self.A[idx], self.R[idx], self.S2[idx],
                                                 self.D[idx], self.G[idx], untried, self.q0s, self.gamma,
                                                 self.value_scale, self.lr, self.train_steps))
+            if self._touched is not None:
+                self._touched.append(rows)
             if self.train_steps % self.n_freq == 0:
-                for t, p in zip(self.T, self.P):
-                    t[...] = p
-                self.syncs += 1
+                self._sync()
+
+    def _sync(self) -> None:
+        """Copy the main network into the target network. Sparse Adam changes only the rows of E
+        that were in a batch, so only those rows (since the last copy) are copied; the result is
+        the full copy's."""
+        E, TE = self.P[0], self.T[0]
+        if self._touched is None:          # after a warm start: the rows changed before it are unknown
+            TE[...] = E
+        elif self._touched:
+            rows = np.unique(np.concatenate(self._touched))
+            TE[rows] = E[rows]
+        self._touched = []
+        for t, p in zip(self.T[1:], self.P[1:]):
+            t[...] = p
+        self.syncs += 1
 
     def rollout_waypoints(self, nd: int, c2_max: int, blocked=None, fresh: bool = False):
         from .qlearning import greedy_rollout_net
@@ -310,3 +354,4 @@ class CellDQN:
         for k in self._ARRAYS:
             getattr(self, k)[...] = d[k]
         self.train_steps, self.size, self.pos = int(d["train_steps"]), int(d["size"]), int(d["pos"])
+        self._touched = None

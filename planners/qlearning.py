@@ -191,11 +191,14 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
     nx = blocked.shape[1]
     use_known = known.shape[0] > 0
     nh1 = b1.shape[0]
+    nh2 = W2.shape[0]
+    W2T = np.ascontiguousarray(W2.T).astype(np.float64)   # exact: float32 -> float64
+    W3T = np.ascontiguousarray(W3.T).astype(np.float64)
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
     inp = np.empty(2 + 4 * n_freq)
     h1 = np.empty(nh1)
-    h2 = np.empty(W2.shape[0])
+    h2 = np.empty(nh2)
     q = np.empty(na)
     if fresh:
         seen[cy, cx] = stamp
@@ -214,16 +217,25 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
                 for i in range(W1.shape[1]):
                     v += inp[i] * float(W1[j, i])
                 h1[j] = v if v > 0.0 else 0.0
-        for j in range(W2.shape[0]):
-            v = float(b2[j])
-            for i in range(W2.shape[1]):
-                v += h1[i] * float(W2[j, i])
-            h2[j] = v if v > 0.0 else 0.0
+        # each output adds its inputs in index order; the loops run over the outputs inside
+        # (transposed weights) and skip inactive units, whose +-0 terms change no sum
+        for j in range(nh2):
+            h2[j] = float(b2[j])
+        for i in range(nh1):
+            x = h1[i]
+            if x != 0.0:
+                for j in range(nh2):
+                    h2[j] += x * W2T[i, j]
+        for j in range(nh2):
+            if not h2[j] > 0.0:
+                h2[j] = 0.0
         for b in range(na):
-            v = float(b3[b])
-            for i in range(W3.shape[1]):
-                v += h2[i] * float(W3[b, i])
-            q[b] = v
+            q[b] = float(b3[b])
+        for i in range(nh2):
+            x = h2[i]
+            if x != 0.0:
+                for b in range(na):
+                    q[b] += x * W3T[i, b]
         if use_known:
             row = cy * nx + cx
             for b in range(na):
@@ -461,6 +473,29 @@ def _interp_cells(cells, n, origin, res, u):  # pragma: no cover - compiled
     return out
 
 
+@numba.njit(cache=True)
+def _visit_positions(n, nd):  # pragma: no cover - compiled
+    """np.linspace(0.0, n - 1, nd), the same arithmetic: k * ((n - 1) / (nd - 1)) + 0.0, the last
+    value exactly n - 1 (nd = 1: [0.0]); n >= 2."""
+    u = np.empty(nd)
+    if nd == 1:
+        u[0] = 0.0
+        return u
+    stop = float(n - 1)
+    step = stop / (nd - 1)
+    for k in range(nd):
+        u[k] = float(k) * step + 0.0
+    u[nd - 1] = stop
+    return u
+
+
+@numba.njit(cache=True)
+def resample_visits(cells, n, origin, res, nd):  # pragma: no cover - compiled
+    """nd waypoints along the centres of the n >= 2 visited cells: :func:`resample_cells`'s
+    np.linspace and np.interp arithmetic in one compiled call."""
+    return _interp_cells(cells, n, origin, res, _visit_positions(n, nd))
+
+
 def resample_cells(points: np.ndarray, nd: int, fallback: np.ndarray) -> np.ndarray:
     """nd waypoints by linear interpolation along the visit order of ``points`` (K, 2)."""
     K = len(points)
@@ -617,7 +652,7 @@ class GridWorld:
             return self.map.straight_line(nd), n
         if n == 1:
             return np.repeat(self.centers(out[:1]), nd, axis=0), n
-        return _interp_cells(out, n, self.origin, self.res, np.linspace(0.0, n - 1, nd)), n
+        return resample_visits(out, n, self.origin, self.res, nd), n
 
 
 class QTable:

@@ -228,6 +228,37 @@ def test_cell_network_training_step_equals_torch():
     assert np.array_equal(mine[0][untouched], P[0][untouched])   # ... and only those
 
 
+def test_cell_network_target_copy_equals_the_main_network(tmp_path):
+    """The target network is copied row-wise (only the table rows trained since the last copy);
+    after every copy it equals the main network exactly, also after a warm start."""
+    from planners._cell_dqn import CellDQN
+    w = GridWorld(get_map("M14"), 0.15, 8, 1000.0, -200.0, -1000.0)
+    rng = np.random.default_rng(3)
+
+    def agent():
+        return CellDQN(w, np.random.default_rng(0), 0.9, 500, 16, 5, 3e-3, (8, 8), 100.0, -10000.0, True)
+    ag = agent()
+    n = 400
+    s = np.stack([rng.integers(0, w.nx, n), rng.integers(0, w.ny, n)], 1)
+    ag.remember(s, rng.integers(0, 8, n), -rng.random(n), s[::-1], rng.random(n) < 0.1,
+                returns=np.where(rng.random(n) < 0.5, -100 * rng.random(n), np.nan))
+    for _ in range(7):                                     # n_freq = 5: a copy after steps 5, 10, ...
+        ag.train(rng, 3)
+        assert not np.array_equal(ag.T[0], ag.P[0])        # between copies the two differ
+        ag.train(rng, 2)
+        assert all(np.array_equal(t, p) for t, p in zip(ag.T, ag.P))
+    ag.train(rng, 3)                                       # saved between two copies
+    f = tmp_path / "net.npz"
+    ag.save(str(f))
+    warm = agent()
+    warm.load(str(f))
+    for x in (ag, warm):
+        x.train(np.random.default_rng(9), 2)               # up to the next copy (step 40)
+    assert all(np.array_equal(a_, b_) for a_, b_ in zip(ag.T, warm.T))
+    assert all(np.array_equal(a_, b_) for a_, b_ in zip(ag.P, warm.P))
+    assert all(np.array_equal(t, p) for t, p in zip(warm.T, warm.P))
+
+
 def test_learning_dqsmode_rollout_reaches_the_goal_on_a_maze():
     r = run("DQSMODE", "M45", 1, budget_scale=0.3)
     assert r.status == "ok", r.error
@@ -239,9 +270,9 @@ def test_compiled_resampling_equals_numpy():
     m = get_map("M22")
     w = GridWorld(m, 0.15, 8, 1000.0, -200.0, -1000.0)
     rng = np.random.default_rng(1)
-    for n in (0, 1, 2, 3, 17, 250):
+    for n in (0, 1, 2, 3, 17, 250, 1001):
         cells = rng.integers(0, 134, size=(max(n, 1), 2))
-        for nd in (1, 4, 14):
+        for nd in (1, 2, 4, 14, 29, 33):
             got, _ = w.waypoints_of(cells, n, True, nd)
             ref = resample_cells(w.centers(cells[:n]), nd, m.straight_line(nd))
             assert np.array_equal(got, ref)
