@@ -212,6 +212,37 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     return loss
 
 
+@numba.njit(cache=True)
+def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos):  # pragma: no cover
+    """:meth:`CellDQN.remember` of the chain rows pool[start[i]:start[i] + count[i]] (columns sx,
+    sy, a, s2x, s2y, done, r, G), i in order, without gathering them first: every move is marked
+    experienced, the last ``capacity`` of them are written from ``pos`` on (ring buffer);
+    the return G is stored with ``returns``, else NaN. Returns the number of moves."""
+    cap = S.size
+    n = 0
+    for i in range(start.size):
+        n += count[i]
+    skip = n - cap if n > cap else 0
+    t = 0
+    k = 0
+    for i in range(start.size):
+        for u in range(start[i], start[i] + count[i]):
+            row = int(pool[u, 1]) * nx + int(pool[u, 0])
+            a = int(pool[u, 2])
+            experienced[row, a] = True
+            if t >= skip:
+                w = (pos + k) % cap
+                S[w] = row
+                A[w] = a
+                R[w] = pool[u, 6]
+                S2[w] = int(pool[u, 4]) * nx + int(pool[u, 3])
+                D[w] = pool[u, 5] != 0.0
+                G[w] = pool[u, 7] if returns else np.nan
+                k += 1
+            t += 1
+    return n
+
+
 class CellDQN:
     """Main and target networks, replay memory and training of the cell-input Q-network
     (the interface of :class:`planners._dqn.DQNAgent`)."""
@@ -269,6 +300,16 @@ class CellDQN:
         self.G[pos] = np.nan if returns is None else np.asarray(returns, float)[-k:]
         self.pos = int((self.pos + k) % self.capacity)
         self.size = min(self.size + k, self.capacity)
+
+    def remember_chains(self, pool, start, count, returns: bool) -> int:
+        """:meth:`remember` of the chain rows of a :class:`~planners._cell_chains.ChainCache` pool
+        (the rows of individual i at pool[start[i]:start[i] + count[i]]), in one compiled pass."""
+        n = int(remember_pool(pool, start, count, self.world.nx, bool(returns), self.S, self.A, self.R, self.S2,
+                              self.D, self.G, self.experienced, self.pos))
+        k = min(n, self.capacity)
+        self.pos = int((self.pos + k) % self.capacity)
+        self.size = min(self.size + k, self.capacity)
+        return n
 
     def train(self, rng: np.random.Generator, n_steps: int) -> None:
         if self.size == 0:

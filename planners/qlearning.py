@@ -204,43 +204,52 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
         seen[cy, cx] = stamp
     n = 0
     for _ in range(max_steps):
-        if cell_input:
-            row = cy * nx + cx
-            for j in range(nh1):
-                v = float(W1[row, j]) + float(b1[j])
-                h1[j] = v if v > 0.0 else 0.0
-        else:
-            encode_point(2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0,
-                         2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0, n_freq, inp)
-            for j in range(nh1):
-                v = float(b1[j])
-                for i in range(W1.shape[1]):
-                    v += inp[i] * float(W1[j, i])
-                h1[j] = v if v > 0.0 else 0.0
-        # each output adds its inputs in index order; the loops run over the outputs inside
-        # (transposed weights) and skip inactive units, whose +-0 terms change no sum
-        for j in range(nh2):
-            h2[j] = float(b2[j])
-        for i in range(nh1):
-            x = h1[i]
-            if x != 0.0:
-                for j in range(nh2):
-                    h2[j] += x * W2T[i, j]
-        for j in range(nh2):
-            if not h2[j] > 0.0:
-                h2[j] = 0.0
-        for b in range(na):
-            q[b] = float(b3[b])
-        for i in range(nh2):
-            x = h2[i]
-            if x != 0.0:
-                for b in range(na):
-                    q[b] += x * W3T[i, b]
+        row = cy * nx + cx
+        any_known = not use_known
         if use_known:
-            row = cy * nx + cx
             for b in range(na):
-                if not known[row, b]:
-                    q[b] = q_untried
+                if known[row, b]:
+                    any_known = True
+                    break
+        if not any_known:          # every action untried: all valued q_untried, no forward pass
+            for b in range(na):
+                q[b] = q_untried
+        else:
+            if cell_input:
+                for j in range(nh1):
+                    v = float(W1[row, j]) + float(b1[j])
+                    h1[j] = v if v > 0.0 else 0.0
+            else:
+                encode_point(2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0,
+                             2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0, n_freq, inp)
+                for j in range(nh1):
+                    v = float(b1[j])
+                    for i in range(W1.shape[1]):
+                        v += inp[i] * float(W1[j, i])
+                    h1[j] = v if v > 0.0 else 0.0
+            # each output adds its inputs in index order; the loops run over the outputs inside
+            # (transposed weights) and skip inactive units, whose +-0 terms change no sum
+            for j in range(nh2):
+                h2[j] = float(b2[j])
+            for i in range(nh1):
+                x = h1[i]
+                if x != 0.0:
+                    for j in range(nh2):
+                        h2[j] += x * W2T[i, j]
+            for j in range(nh2):
+                if not h2[j] > 0.0:
+                    h2[j] = 0.0
+            for b in range(na):
+                q[b] = float(b3[b])
+            for i in range(nh2):
+                x = h2[i]
+                if x != 0.0:
+                    for b in range(na):
+                        q[b] += x * W3T[i, b]
+            if use_known:
+                for b in range(na):
+                    if not known[row, b]:
+                        q[b] = q_untried
         if fresh:
             b = _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp)
             if b < 0:

@@ -305,10 +305,15 @@ class DQSMODE(QSMODE):
             self._stored = grown
         new = ids[~self._stored[ids]]
         self._stored[new] = True
-        tr = self.chains.transitions(new, returns=returns)
-        self.agent.remember(*tr[:5], returns=tr[5] if returns else None)
+        c = self.chains
+        if hasattr(self.agent, "remember_chains"):      # the cell network: straight from the chain pool
+            n = self.agent.remember_chains(c.pool, c.start[new], c.count[new], returns)
+        else:
+            tr = c.transitions(new, returns=returns)
+            self.agent.remember(*tr[:5], returns=tr[5] if returns else None)
+            n = len(tr[1])
         self._train()
-        return len(tr[1])
+        return n
 
     def _train(self) -> None:
         n = self.settings["dqn_steps"]
