@@ -213,6 +213,54 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
 
 
 @numba.njit(cache=True)
+def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, q0s, gamma, scale, lr, step,
+               sync, dirty, dirty_rows, n_dirty):  # pragma: no cover - compiled
+    """One training step on the replay entries ``idx``: the batch gathered, the untried-action
+    mask from ``experienced`` (all False without ``untried_target``), :func:`train_kernel`; the
+    batch's table rows are marked in ``dirty`` / ``dirty_rows`` (``n_dirty[0]`` of them, or
+    ``n_dirty[0] < 0``: every row, after a warm start) and, with ``sync``, the target network
+    becomes a copy of the main one (the dirty table rows and the dense layers). Returns the loss."""
+    B = idx.size
+    na = experienced.shape[1]
+    rows = np.empty(B, np.int64)
+    a = np.empty(B, np.int64)
+    r = np.empty(B)
+    rows2 = np.empty(B, np.int64)
+    done = np.empty(B, np.bool_)
+    g = np.empty(B)
+    untried = np.zeros((B, na), np.bool_)
+    for i in range(B):
+        k = idx[i]
+        rows[i], a[i], r[i], rows2[i], done[i], g[i] = S[k], A[k], R[k], S2[k], D[k], G[k]
+        if untried_target:
+            for b in range(na):
+                untried[i, b] = not experienced[rows[i], b]
+    loss = train_kernel(P, T, M, V, rows, a, r, rows2, done, g, untried, q0s, gamma, scale, lr, step)
+    E, TE = P[0], T[0]
+    if n_dirty[0] >= 0:
+        for i in range(B):
+            if not dirty[rows[i]]:
+                dirty[rows[i]] = True
+                dirty_rows[n_dirty[0]] = rows[i]
+                n_dirty[0] += 1
+    if sync:
+        if n_dirty[0] < 0:
+            TE[...] = E
+        else:
+            for t in range(n_dirty[0]):
+                u = dirty_rows[t]
+                for j in range(E.shape[1]):
+                    TE[u, j] = E[u, j]
+                dirty[u] = False
+        n_dirty[0] = 0
+        for t_, p_ in ((T[1], P[1]), (T[3], P[3]), (T[5], P[5])):
+            t_[...] = p_
+        for t_, p_ in ((T[2], P[2]), (T[4], P[4])):
+            t_[...] = p_
+    return loss
+
+
+@numba.njit(cache=True)
 def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos):  # pragma: no cover
     """:meth:`CellDQN.remember` of the chain rows pool[start[i]:start[i] + count[i]] (columns sx,
     sy, a, s2x, s2y, done, r, G), i in order, without gathering them first: every move is marked
@@ -265,7 +313,10 @@ class CellDQN:
         if q0 != 0.0:
             self.P[5][:] = self.q0s            # the pessimistic start
         self.T = [p.copy() for p in self.P]
-        self._touched: list[np.ndarray] | None = []   # batch rows of E since the last target copy (None: all)
+        # the table rows trained since the last target copy (_n_dirty[0] = -1: every row, after a warm start)
+        self._dirty = np.zeros(nc, np.bool_)
+        self._dirty_rows = np.zeros(nc, np.int64)
+        self._n_dirty = np.zeros(1, np.int64)
         self.M = [np.zeros_like(p) for p in self.P]
         self.V = [np.zeros_like(p) for p in self.P]
         cap = int(memory)
@@ -312,6 +363,10 @@ class CellDQN:
         return n
 
     def train(self, rng: np.random.Generator, n_steps: int) -> None:
+        """``n_steps`` training steps, each on a batch drawn from the replay memory with the run's
+        Generator (without replacement); the target network is copied every N_freq steps. Sparse
+        Adam changes only the table rows that were in a batch, so the copy takes those rows
+        (since the last copy) and the dense layers: the result is the full copy's."""
         if self.size == 0:
             return
         if not hasattr(self, "_tuples"):      # the arrays are updated in place: one tuple each
@@ -319,32 +374,14 @@ class CellDQN:
         P, T, M, V = self._tuples
         for _ in range(int(n_steps)):
             idx = rng.choice(self.size, size=min(self.batch, self.size), replace=False)
-            rows = self.S[idx]
-            untried = ~self.experienced[rows] if self.untried_target else np.zeros((len(idx), self.world.n_actions),
-                                                                                   np.bool_)
             self.train_steps += 1
-            self.last_loss = float(train_kernel(P, T, M, V, rows, self.A[idx], self.R[idx], self.S2[idx],
-                                                self.D[idx], self.G[idx], untried, self.q0s, self.gamma,
-                                                self.value_scale, self.lr, self.train_steps))
-            if self._touched is not None:
-                self._touched.append(rows)
-            if self.train_steps % self.n_freq == 0:
-                self._sync()
-
-    def _sync(self) -> None:
-        """Copy the main network into the target network. Sparse Adam changes only the rows of E
-        that were in a batch, so only those rows (since the last copy) are copied; the result is
-        the full copy's."""
-        E, TE = self.P[0], self.T[0]
-        if self._touched is None:          # after a warm start: the rows changed before it are unknown
-            TE[...] = E
-        elif self._touched:
-            rows = np.unique(np.concatenate(self._touched))
-            TE[rows] = E[rows]
-        self._touched = []
-        for t, p in zip(self.T[1:], self.P[1:]):
-            t[...] = p
-        self.syncs += 1
+            sync = self.train_steps % self.n_freq == 0
+            self.last_loss = float(train_step(P, T, M, V, idx, self.S, self.A, self.R, self.S2, self.D, self.G,
+                                              self.experienced, self.untried_target, self.q0s, self.gamma,
+                                              self.value_scale, self.lr, self.train_steps, sync, self._dirty,
+                                              self._dirty_rows, self._n_dirty))
+            if sync:
+                self.syncs += 1
 
     def rollout_waypoints(self, nd: int, c2_max: int, blocked=None, fresh: bool = False):
         from .qlearning import greedy_rollout_net
@@ -395,4 +432,5 @@ class CellDQN:
         for k in self._ARRAYS:
             getattr(self, k)[...] = d[k]
         self.train_steps, self.size, self.pos = int(d["train_steps"]), int(d["size"]), int(d["pos"])
-        self._touched = None
+        self._dirty[:] = False
+        self._n_dirty[0] = -1
