@@ -47,7 +47,7 @@ recorded in ``info["restarts"]``. ``restart=False`` ends the run at the
 first stop instead, as the 2001 algorithm does (no restarts); the budget
 left is then not used. docs/fidelity.md measures both, and the settings
 ``rate_dimension="waypoints"`` (Table 1's c_c and c_cov in nd),
-``popsize`` and ``popsize_factor`` against the paper's ranking.
+``popsize``, ``popsize_factor`` and ``sigma0`` against the paper's ranking.
 """
 from __future__ import annotations
 
