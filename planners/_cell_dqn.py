@@ -31,6 +31,8 @@ import math
 import numba
 import numpy as np
 
+from .qlearning import dense_skip, relu
+
 __all__ = ["CellDQN", "train_kernel", "forward_cells"]
 
 BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
@@ -38,30 +40,14 @@ BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
 
 @numba.njit(cache=True)
 def _forward(E, b1, W2T, b2, W3T, b3, row, h1, h2, q):  # pragma: no cover - compiled
-    """One cell's forward pass. ``W2T``, ``W3T`` are the transposed (input-major) weights, so the
-    inner loops run over outputs and vectorise; each output's sum still adds its inputs in index
-    order, as the row-major loops did. Inactive (zero) ReLU units are skipped: their terms are
-    +-0 and leave every nonzero sum unchanged."""
+    """One cell's forward pass; ``W2T``, ``W3T`` are the transposed (input-major) weights
+    (:func:`planners.qlearning.dense_skip`)."""
     for j in range(b1.size):
         v = E[row, j] + b1[j]
         h1[j] = v if v > 0.0 else 0.0
-    for j in range(b2.size):
-        h2[j] = b2[j]
-    for i in range(b1.size):
-        x = h1[i]
-        if x != 0.0:
-            for j in range(b2.size):
-                h2[j] += W2T[i, j] * x
-    for j in range(b2.size):
-        if not h2[j] > 0.0:
-            h2[j] = 0.0
-    for k in range(b3.size):
-        q[k] = b3[k]
-    for i in range(b2.size):
-        x = h2[i]
-        if x != 0.0:
-            for k in range(b3.size):
-                q[k] += W3T[i, k] * x
+    dense_skip(W2T, b2, h1, h2)
+    relu(h2)
+    dense_skip(W3T, b3, h2, q)
 
 
 @numba.njit(cache=True)
@@ -97,6 +83,32 @@ def _sparse_adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
         m[i] = m[i] + (g[i] - m[i]) * (1.0 - BETA1)
         v[i] = v[i] + (g[i] * g[i] - v[i]) * (1.0 - BETA2)
         p[i] -= step_size * m[i] / (math.sqrt(v[i]) + EPS)
+
+
+@numba.njit(cache=True, inline="always")
+def _layer_grad(d, x, W, gW, gb, dx):  # pragma: no cover - compiled
+    """Back through a dense layer y = W x + b with output gradient d: gb += d, gW += d x^T and
+    dx = W^T d. Every sum adds its terms in output order, as the row-major loops did, with the
+    inner loops over independent entries; zero entries of d are skipped (their +-0 products leave
+    the sums, all started at +0, unchanged)."""
+    for j in range(dx.size):
+        dx[j] = 0.0
+    for k in range(d.size):
+        g = d[k]
+        gb[k] += g
+        if g != 0.0:
+            for j in range(x.size):
+                gW[k, j] += g * x[j]
+            for j in range(x.size):
+                dx[j] += W[k, j] * g
+
+
+@numba.njit(cache=True, inline="always")
+def relu_mask(dh, h):  # pragma: no cover - compiled
+    """The ReLU's backward step: dh = 0 where the unit was inactive (h <= 0)."""
+    for j in range(dh.size):
+        if not h[j] > 0.0:
+            dh[j] = 0.0
 
 
 @numba.njit(cache=True)
@@ -165,36 +177,12 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     gE = np.zeros((nu, H1))
     dh2 = np.empty(H2)
     dh1 = np.empty(H1)
-    # Every sum adds its terms in the order of the row-major loops (k, then j, ...); the loops
-    # are nested so that the inner one runs over independent outputs. Zero factors (untouched
-    # outputs, inactive ReLU units) are skipped: their products are +-0, which leave the sums
-    # (all started at +0) unchanged.
     for i in range(B):
-        for j in range(H2):
-            dh2[j] = 0.0
-        for k in range(A):
-            g = dq[i, k]
-            gb3[k] += g
-            if g != 0.0:
-                for j in range(H2):
-                    gW3[k, j] += g * h2[i, j]
-                for j in range(H2):
-                    dh2[j] += W3[k, j] * g
+        _layer_grad(dq[i], h2[i], W3, gW3, gb3, dh2)
+        relu_mask(dh2, h2[i])
+        _layer_grad(dh2, h1[i], W2, gW2, gb2, dh1)
+        relu_mask(dh1, h1[i])
         for l in range(H1):
-            dh1[l] = 0.0
-        for j in range(H2):
-            if not h2[i, j] > 0.0:
-                dh2[j] = 0.0
-            d = dh2[j]
-            gb2[j] += d
-            if d != 0.0:
-                for l in range(H1):
-                    gW2[j, l] += d * h1[i, l]
-                for l in range(H1):
-                    dh1[l] += W2[j, l] * d
-        for l in range(H1):
-            if not h1[i, l] > 0.0:
-                dh1[l] = 0.0
             gb1[l] += dh1[l]
             gE[slot[i], l] += dh1[l]
     bc1 = 1.0 - BETA1 ** step

@@ -173,6 +173,29 @@ def encode_point(x0, x1, n_freq, out):  # pragma: no cover - compiled
         out[j + 3] = np.cos(np.pi * k * x1)
 
 
+@numba.njit(cache=True, inline="always")
+def dense_skip(WT, b, x, out):  # pragma: no cover - compiled
+    """out = b + W x for a dense layer given as its transpose WT (inputs x outputs): each output
+    adds its inputs in index order, the inner loop running over the outputs; inputs equal to 0
+    (inactive ReLU units) are skipped, since their +-0 terms leave every nonzero sum unchanged.
+    The same bits as the row-major dot products."""
+    for j in range(out.size):
+        out[j] = float(b[j])
+    for i in range(x.size):
+        xi = x[i]
+        if xi != 0.0:
+            for j in range(out.size):
+                out[j] += xi * WT[i, j]
+
+
+@numba.njit(cache=True, inline="always")
+def relu(v):  # pragma: no cover - compiled
+    """max(v, 0) in place (NaN and -0.0 become +0.0)."""
+    for j in range(v.size):
+        if not v[j] > 0.0:
+            v[j] = 0.0
+
+
 @numba.njit(cache=True)
 def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
                        max_steps, n_freq, cell_input, fresh, seen, stamp, known, q_untried):  # pragma: no cover
@@ -227,25 +250,9 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
                     for i in range(W1.shape[1]):
                         v += inp[i] * float(W1[j, i])
                     h1[j] = v if v > 0.0 else 0.0
-            # each output adds its inputs in index order; the loops run over the outputs inside
-            # (transposed weights) and skip inactive units, whose +-0 terms change no sum
-            for j in range(nh2):
-                h2[j] = float(b2[j])
-            for i in range(nh1):
-                x = h1[i]
-                if x != 0.0:
-                    for j in range(nh2):
-                        h2[j] += x * W2T[i, j]
-            for j in range(nh2):
-                if not h2[j] > 0.0:
-                    h2[j] = 0.0
-            for b in range(na):
-                q[b] = float(b3[b])
-            for i in range(nh2):
-                x = h2[i]
-                if x != 0.0:
-                    for b in range(na):
-                        q[b] += x * W3T[i, b]
+            dense_skip(W2T, b2, h1, h2)
+            relu(h2)
+            dense_skip(W3T, b3, h2, q)
             if use_known:
                 for b in range(na):
                     if not known[row, b]:
