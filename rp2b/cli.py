@@ -88,10 +88,12 @@ def cmd_evaluate(args) -> int:
         raw = sys.stdin.buffer.read() if args.file == "-" else Path(args.file).read_bytes()
     except OSError as e:
         return _fail(f"{source}: cannot read the file ({e.strerror})")
+    from .numba_start import skip_blas_probe
     try:
-        out = evaluate_bytes(raw, source, fmt=args.format, name=None if args.file == "-" else args.file,
-                              pool=_maps_pool(args.maps), map_id=args.map, violation_mode=args.violation_mode,
-                              clip=args.clip)
+        with skip_blas_probe():  # 0.2 s of the start-up (rp2b/numba_start.py)
+            out = evaluate_bytes(raw, source, fmt=args.format, name=None if args.file == "-" else args.file,
+                                  pool=_maps_pool(args.maps), map_id=args.map, violation_mode=args.violation_mode,
+                                  clip=args.clip)
     except EvaluateInputError as e:
         return _fail(str(e))
     sys.stdout.flush()
