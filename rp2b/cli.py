@@ -257,8 +257,12 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+#: Commands after which ``python -m rp2b`` ends without the interpreter's
+#: finalisation (:func:`script`): they leave no file open and run no thread.
+SHORT_COMMANDS = ("evaluate",)
+
+
+def _run(argv) -> tuple[str, int]:
     parser = build_parser()
     args, rest = parser.parse_known_args(argv)
     if args.command != "bench" and rest:
@@ -268,7 +272,34 @@ def main(argv=None) -> int:
                 "aggregate": cmd_aggregate}
     try:
         if args.command == "bench":
-            return cmd_bench(args, rest)
-        return handlers[args.command](args)
+            return args.command, cmd_bench(args, rest)
+        return args.command, handlers[args.command](args)
     except MapError as e:
-        return _fail(str(e))
+        return args.command, _fail(str(e))
+
+
+def main(argv=None) -> int:
+    """Run one command; its exit status."""
+    return _run(list(sys.argv[1:] if argv is None else argv))[1]
+
+
+def script() -> None:
+    """``python -m rp2b``: :func:`main`, then exit.
+
+    After a command of :data:`SHORT_COMMANDS` has returned, the process ends
+    with ``os._exit`` once standard output and error are flushed, instead of
+    the interpreter's finalisation: with numba loaded, tearing down its
+    thousands of modules and objects and the LLVM JIT costs 0.1-0.15 s of
+    CPU, as much as scoring 20,000 paths (docs/evaluate.md). Anything else,
+    and a flush that fails (a closed pipe), exits the ordinary way.
+    """
+    command, status = _run(sys.argv[1:])
+    if command in SHORT_COMMANDS:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            sys.exit(status)
+        import os
+        os._exit(status)
+    sys.exit(status)
