@@ -455,10 +455,26 @@ def format_json_lines(map_of, cost, length, viol) -> bytes:
     return b"".join([fmt % row for row in zip(maps, _numbers(cost), _numbers(length), _numbers(viol))])
 
 
+def _plain_id(m: str) -> bool:
+    """A map id that the table writes as it is and orjson writes between two quotes, unescaped,
+    and that holds none of the bytes :func:`format_table` looks for in orjson's text."""
+    return m.isprintable() and not any(ch in m for ch in ',"\\[]')
+
+
 def format_table(map_of, cost, length, viol) -> bytes:
     """CSV: header ``index,map,cost,length,violation``, one row per path."""
-    quoted = {m: (json.dumps(m) if any(ch in m for ch in ',"\n') else m).encode() for m in set(map_of.tolist())}
-    maps = [quoted[m] for m in map_of.tolist()]
+    ids = map_of.tolist()
+    distinct = set(ids)
+    if ids and all(_plain_id(m) for m in distinct):
+        # The common case, in one orjson call instead of a format per row:
+        # [[0,"M50",c,l,v],[1,...]] becomes the rows once the brackets between
+        # rows are newlines and the quotes are gone (no number holds a quote,
+        # a bracket or a comma-bracket, nor does any id here).
+        import orjson
+        text = orjson.dumps(list(zip(range(len(ids)), ids, cost.tolist(), length.tolist(), viol.tolist())))
+        return TABLE_HEADER.encode() + b"\n" + text[2:-2].replace(b"],[", b"\n").replace(b'"', b"") + b"\n"
+    quoted = {m: (json.dumps(m) if any(ch in m for ch in ',"\n') else m).encode() for m in distinct}
+    maps = [quoted[m] for m in ids]
     rows = [b"%d,%s,%s,%s,%s\n" % row
             for row in zip(range(len(maps)), maps, _numbers(cost), _numbers(length), _numbers(viol))]
     return TABLE_HEADER.encode() + b"\n" + b"".join(rows)

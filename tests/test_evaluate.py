@@ -269,3 +269,94 @@ def test_the_evaluate_benchmark_runs_and_checks_the_output_against_the_kernel(ca
     assert set(rows) == {".json", ".npz"}
     assert all(float(r[-1]) == 0.0 for r in rows.values())  # the command's costs are the kernel's
     assert "kernel, one call (in process)" in out and "process start + 1 path" in out
+
+
+def test_the_table_writes_every_map_id_and_number_as_the_row_by_row_form():
+    from rp2b.evaluate import TABLE_HEADER, _numbers, format_table
+    rng = np.random.default_rng(5)
+    n = 40
+    cost = rng.uniform(0, 100, n)
+    length = rng.uniform(0, 30, n)
+    viol = np.where(rng.random(n) < 0.5, 0.0, rng.uniform(0, 1e-5, n))
+    cost[:4] = [1e16, 1e-7, 5e-324, 0.0]
+    # plain ids take the one-call path; a comma, a quote or a bracket the row-by-row one
+    for ids in (["M50"], ["M1", "U 2", "Ü3", "x.y-z_1"], ["a,b", "M1"], ['q"x'], ["[M]"], ["M1", "tab\tid"]):
+        map_of = np.empty(n, dtype=object)
+        map_of[:] = [ids[i % len(ids)] for i in range(n)]
+        csv_id = {m: json.dumps(m) if any(ch in m for ch in ',"\n') else m for m in ids}
+        rows = [f"{i},{csv_id[m]},{c.decode()},{L.decode()},{v.decode()}\n" for i, (m, c, L, v) in
+                enumerate(zip(map_of.tolist(), _numbers(cost), _numbers(length), _numbers(viol)))]
+        assert format_table(map_of, cost, length, viol) == (TABLE_HEADER + "\n" + "".join(rows)).encode()
+    empty = np.empty(0)
+    assert format_table(np.empty(0, dtype=object), empty, empty, empty) == (TABLE_HEADER + "\n").encode()
+
+
+def _probe_script(tmp_path, body: str) -> subprocess.CompletedProcess:
+    f = tmp_path / "probe.py"
+    f.write_text(body)
+    return subprocess.run([sys.executable, str(f)], capture_output=True, text=True)
+
+
+def test_the_blas_probe_is_skipped_and_scipy_stays_importable(tmp_path):
+    m = get_map("M22")
+    b = m.bounds
+    X = np.random.default_rng(2).uniform([b.xmin, b.ymin], [b.xmax, b.ymax], (25, m.nd, 2))
+    np.save(tmp_path / "X.npy", X)
+    r = _probe_script(tmp_path, f"""
+import json, sys
+import numpy as np
+from rp2b.numba_start import skip_blas_probe
+from rp2b.cost import CostModel
+from rp2b.maps import get_map
+finders = list(sys.meta_path)
+with skip_blas_probe():
+    c, L, v = CostModel(get_map("M22")).evaluate(np.load({str(tmp_path / "X.npy")!r}))
+assert sys.meta_path == finders
+loaded = "scipy.linalg" in sys.modules
+import scipy.linalg
+print(json.dumps({{"loaded": loaded, "cost": c.tolist(), "length": L.tolist(), "violation": v.tolist()}}))
+""")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["loaded"] is False
+    c, L, v = CostModel(m).evaluate(X)
+    assert (out["cost"], out["length"], out["violation"]) == (c.tolist(), L.tolist(), v.tolist())
+
+
+def test_evaluate_imports_only_what_it_needs(tmp_path):
+    np.savez(tmp_path / "p.npz", map="M3", waypoints=np.zeros((2, get_map("M3").nd, 2)))
+    # python -m rp2b evaluate, reporting the modules it holds when it exits
+    r = _probe_script(tmp_path, f"""
+import json, os, runpy, sys
+exit_now = os._exit
+def report(status):
+    sys.stderr.write(json.dumps(sorted(sys.modules)))
+    sys.stderr.flush()
+    exit_now(status)
+os._exit = report
+sys.argv = ["rp2b", "evaluate", {str(tmp_path / "p.npz")!r}]
+runpy.run_module("rp2b", run_name="__main__", alter_sys=True)
+""")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0] == "index,map,cost,length,violation" and len(r.stdout.splitlines()) == 3
+    imported = set(json.loads(r.stderr))
+    assert {"numba", "rp2b.kernels", "rp2b.evaluate"} <= imported
+    for heavy in ("pandas", "matplotlib", "torch", "pyarrow", "jsonschema", "scipy.linalg", "scipy.interpolate",
+                  "rp2b.registry", "rp2b.runner", "rp2b.grid", "planners", "baselines"):
+        assert not any(name == heavy or name.startswith(heavy + ".") for name in imported), heavy
+
+
+def test_the_command_flushes_its_streams_before_it_exits(tmp_path):
+    m = get_map("M50")
+    b = m.bounds
+    X = np.random.default_rng(4).uniform([b.xmin, b.ymin], [b.xmax, b.ymax], (3000, m.nd, 2))
+    np.savez(tmp_path / "p.npz", map="M50", waypoints=X)
+    r = subprocess.run([sys.executable, "-m", "rp2b", "evaluate", str(tmp_path / "p.npz")], capture_output=True)
+    assert r.returncode == 0, r.stderr
+    rows, _ = _table(r.stdout.decode())
+    np.testing.assert_array_equal([x["cost"] for x in rows], CostModel(m).evaluate(X)[0])
+    (tmp_path / "bad.json").write_text('[{"map": "M99", "waypoints": []}]')
+    r = subprocess.run([sys.executable, "-m", "rp2b", "evaluate", str(tmp_path / "bad.json")], capture_output=True,
+                       text=True)
+    assert r.returncode == 2 and r.stdout == ""
+    assert re.search(r"bad.json, entry 0, field 'map': unknown map 'M99'", r.stderr)
