@@ -82,20 +82,26 @@ def cmd_gallery(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
-    from .evaluate import EvaluateInputError, evaluate_bytes
+    from .evaluate import EvaluateInputError, evaluate_bytes, evaluate_file
+    from .numba_start import skip_blas_probe
     source = "<stdin>" if args.file == "-" else args.file
     try:
-        raw = sys.stdin.buffer.read() if args.file == "-" else Path(args.file).read_bytes()
+        f = None if args.file == "-" else open(args.file, "rb")
+        raw = sys.stdin.buffer.read() if f is None else None
     except OSError as e:
         return _fail(f"{source}: cannot read the file ({e.strerror})")
-    from .numba_start import skip_blas_probe
     try:
-        with skip_blas_probe():  # 0.2 s of the start-up (rp2b/numba_start.py)
-            out = evaluate_bytes(raw, source, fmt=args.format, name=None if args.file == "-" else args.file,
-                                  pool=_maps_pool(args.maps), map_id=args.map, violation_mode=args.violation_mode,
-                                  clip=args.clip)
+        opts = dict(fmt=args.format, pool=_maps_pool(args.maps), map_id=args.map,
+                    violation_mode=args.violation_mode, clip=args.clip)
+        with skip_blas_probe():  # 0.13-0.2 s of the start-up (rp2b/numba_start.py)
+            out = evaluate_bytes(raw, source, **opts) if f is None else evaluate_file(f, source, **opts)
+    except OSError as e:  # reading f
+        return _fail(f"{source}: cannot read the file ({e.strerror})")
     except EvaluateInputError as e:
         return _fail(str(e))
+    finally:
+        if f is not None:
+            f.close()
     sys.stdout.flush()
     sys.stdout.buffer.write(out)
     return 0
