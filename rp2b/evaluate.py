@@ -473,7 +473,8 @@ def format_table(map_of, cost, length, viol) -> bytes:
         # a bracket or a comma-bracket, nor does any id here).
         import orjson
         text = orjson.dumps(list(zip(range(len(ids)), ids, cost.tolist(), length.tolist(), viol.tolist())))
-        return TABLE_HEADER.encode() + b"\n" + text[2:-2].replace(b"],[", b"\n").replace(b'"', b"") + b"\n"
+        text = text.replace(b"],[", b"\n").replace(b'"', b"")
+        return b"".join((TABLE_HEADER.encode(), b"\n", memoryview(text)[2:-2], b"\n"))  # one copy fewer
     quoted = {m: (json.dumps(m) if any(ch in m for ch in ',"\n') else m).encode() for m in distinct}
     maps = [quoted[m] for m in ids]
     rows = [b"%d,%s,%s,%s,%s\n" % row
