@@ -82,18 +82,26 @@ def cmd_gallery(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
-    from .evaluate import EvaluateInputError, evaluate_bytes
+    from .evaluate import EvaluateInputError, evaluate_bytes, evaluate_file
+    from .numba_start import skip_blas_probe
     source = "<stdin>" if args.file == "-" else args.file
     try:
-        raw = sys.stdin.buffer.read() if args.file == "-" else Path(args.file).read_bytes()
+        f = None if args.file == "-" else open(args.file, "rb")
+        raw = sys.stdin.buffer.read() if f is None else None
     except OSError as e:
         return _fail(f"{source}: cannot read the file ({e.strerror})")
     try:
-        out = evaluate_bytes(raw, source, fmt=args.format, name=None if args.file == "-" else args.file,
-                              pool=_maps_pool(args.maps), map_id=args.map, violation_mode=args.violation_mode,
-                              clip=args.clip)
+        opts = dict(fmt=args.format, pool=_maps_pool(args.maps), map_id=args.map,
+                    violation_mode=args.violation_mode, clip=args.clip)
+        with skip_blas_probe():  # 0.13-0.2 s of the start-up (rp2b/numba_start.py)
+            out = evaluate_bytes(raw, source, **opts) if f is None else evaluate_file(f, source, **opts)
+    except OSError as e:  # reading f
+        return _fail(f"{source}: cannot read the file ({e.strerror})")
     except EvaluateInputError as e:
         return _fail(str(e))
+    finally:
+        if f is not None:
+            f.close()
     sys.stdout.flush()
     sys.stdout.buffer.write(out)
     return 0
@@ -255,8 +263,12 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+#: Commands after which ``python -m rp2b`` ends without the interpreter's
+#: finalisation (:func:`script`): they leave no file open and run no thread.
+SHORT_COMMANDS = ("evaluate",)
+
+
+def _run(argv) -> tuple[str, int]:
     parser = build_parser()
     args, rest = parser.parse_known_args(argv)
     if args.command != "bench" and rest:
@@ -266,7 +278,34 @@ def main(argv=None) -> int:
                 "aggregate": cmd_aggregate}
     try:
         if args.command == "bench":
-            return cmd_bench(args, rest)
-        return handlers[args.command](args)
+            return args.command, cmd_bench(args, rest)
+        return args.command, handlers[args.command](args)
     except MapError as e:
-        return _fail(str(e))
+        return args.command, _fail(str(e))
+
+
+def main(argv=None) -> int:
+    """Run one command; its exit status."""
+    return _run(list(sys.argv[1:] if argv is None else argv))[1]
+
+
+def script() -> None:
+    """``python -m rp2b``: :func:`main`, then exit.
+
+    After a command of :data:`SHORT_COMMANDS` has returned, the process ends
+    with ``os._exit`` once standard output and error are flushed, instead of
+    the interpreter's finalisation: with numba loaded, tearing down its
+    thousands of modules and objects and the LLVM JIT costs 0.1-0.15 s of
+    CPU, as much as scoring 20,000 paths (docs/evaluate.md). Anything else,
+    and a flush that fails (a closed pipe), exits the ordinary way.
+    """
+    command, status = _run(sys.argv[1:])
+    if command in SHORT_COMMANDS:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            sys.exit(status)
+        import os
+        os._exit(status)
+    sys.exit(status)

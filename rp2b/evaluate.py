@@ -47,7 +47,7 @@ from .cost import DEFAULT_BETA, DEFAULT_SPLINE_POINTS, CostModel
 from .maps import Map, MapError, get_map
 
 __all__ = ["EvaluateInputError", "FORMATS", "Batch", "detect_format", "read_batch", "score_batch",
-           "format_json_lines", "format_table", "evaluate_bytes"]
+           "format_json_lines", "format_table", "evaluate_bytes", "evaluate_file"]
 
 FORMATS = ("json", "jsonl", "npz", "npy")
 ENTRY_FIELDS = ("map", "waypoints", "spline_points", "beta")
@@ -320,10 +320,11 @@ def _array_scalar(v, source: str, key: str, kind: str):
     return x
 
 
-def _read_array_batch(raw: bytes, source: str, fmt: str, pool, map_id: str | None) -> Batch:
+def _read_array_batch(raw, source: str, fmt: str, pool, map_id: str | None) -> Batch:
+    """``raw``: the bytes, or an ``.npz`` file open for reading (read by ``np.load`` itself)."""
     import io
     try:
-        loaded = np.load(io.BytesIO(raw), allow_pickle=False)
+        loaded = np.load(io.BytesIO(raw) if isinstance(raw, (bytes, bytearray)) else raw, allow_pickle=False)
     except ValueError as e:
         raise EvaluateInputError(f"{source}: not a readable .{fmt} file without pickled objects ({e})") from None
     except (OSError, EOFError, zipfile.BadZipFile) as e:
@@ -455,10 +456,27 @@ def format_json_lines(map_of, cost, length, viol) -> bytes:
     return b"".join([fmt % row for row in zip(maps, _numbers(cost), _numbers(length), _numbers(viol))])
 
 
+def _plain_id(m: str) -> bool:
+    """A map id that the table writes as it is and orjson writes between two quotes, unescaped,
+    and that holds none of the bytes :func:`format_table` looks for in orjson's text."""
+    return m.isprintable() and not any(ch in m for ch in ',"\\[]')
+
+
 def format_table(map_of, cost, length, viol) -> bytes:
     """CSV: header ``index,map,cost,length,violation``, one row per path."""
-    quoted = {m: (json.dumps(m) if any(ch in m for ch in ',"\n') else m).encode() for m in set(map_of.tolist())}
-    maps = [quoted[m] for m in map_of.tolist()]
+    ids = map_of.tolist()
+    distinct = set(ids)
+    if ids and all(_plain_id(m) for m in distinct):
+        # The common case, in one orjson call instead of a format per row:
+        # [[0,"M50",c,l,v],[1,...]] becomes the rows once the brackets between
+        # rows are newlines and the quotes are gone (no number holds a quote,
+        # a bracket or a comma-bracket, nor does any id here).
+        import orjson
+        text = orjson.dumps(list(zip(range(len(ids)), ids, cost.tolist(), length.tolist(), viol.tolist())))
+        text = text.replace(b"],[", b"\n").replace(b'"', b"")
+        return b"".join((TABLE_HEADER.encode(), b"\n", memoryview(text)[2:-2], b"\n"))  # one copy fewer
+    quoted = {m: (json.dumps(m) if any(ch in m for ch in ',"\n') else m).encode() for m in distinct}
+    maps = [quoted[m] for m in ids]
     rows = [b"%d,%s,%s,%s,%s\n" % row
             for row in zip(range(len(maps)), maps, _numbers(cost), _numbers(length), _numbers(viol))]
     return TABLE_HEADER.encode() + b"\n" + b"".join(rows)
@@ -468,5 +486,23 @@ def evaluate_bytes(raw: bytes, source: str, *, fmt: str | None = None, name: str
                    map_id: str | None = None, violation_mode: str = "sum", clip: bool = False) -> bytes:
     """The whole command: read, check, score, and the output (UTF-8 bytes)."""
     batch = read_batch(raw, source, fmt=fmt, name=name, pool=pool, map_id=map_id)
+    return _output(batch, violation_mode, clip)
+
+
+def _output(batch: Batch, violation_mode: str, clip: bool) -> bytes:
     scored = score_batch(batch, violation_mode=violation_mode, clip=clip)
     return format_json_lines(*scored) if batch.format in ("json", "jsonl") else format_table(*scored)
+
+
+def evaluate_file(f, source: str, *, fmt: str | None = None, pool=None, map_id: str | None = None,
+                  violation_mode: str = "sum", clip: bool = False) -> bytes:
+    """:func:`evaluate_bytes` of ``f``, a file open for binary reading whose name is ``source``:
+    the same output and the same errors. An ``.npz`` archive is read by ``np.load`` from the
+    file, without a copy of the whole file in memory first (20 ms of CPU for the benchmark's
+    19 MB); anything else is read whole. Errors reading the file raise OSError."""
+    head = f.read(len(b"\x93NUMPY"))  # the format by name or magic needs no more (detect_format)
+    if detect_format(head, source, fmt) == "npz":
+        f.seek(0)
+        return _output(_read_array_batch(f, source, "npz", pool, map_id), violation_mode, clip)
+    return evaluate_bytes(head + f.read(), source, fmt=fmt, name=source, pool=pool, map_id=map_id,
+                          violation_mode=violation_mode, clip=clip)
