@@ -7,8 +7,8 @@ maps each planner's success agrees with Table 3.
 Agreement on a map: both succeed in at least one run, or both fail in every
 run. After the main table come the same counts for the options measured
 against it (``VARIANTS``: APF with random walks, RRT/RRT* with OMPL's path
-simplification, the plan-less DWA), with the mean best number of waypoints,
-its mean distance to the paper's, and the mean median cost.
+simplification, the DWA's global-costmap settings, the plan-less DWA), with
+the mean best number of waypoints, its mean distance to the paper's, and the mean median cost.
 
 Seeds come from ``rp2b.runner.derive_seed(base_seed, planner, map, run)``.
 Writes a Markdown table (ours / paper per cell) and a CSV next to it, and
@@ -32,6 +32,10 @@ VARIANTS = (
     ("RRT*, simplify=false", "RRT*", {"simplify": False}),
     ("APF, random_walks=5", "APF", {"random_walks": 5}),
     ("APF, random_walks=20", "APF", {"random_walks": 20}),
+    ("DWA, plan_resolution=0.15, cell_test=centre, plan_to_inflated_goal=true", "DWA",
+     {"plan_resolution": 0.15, "cell_test": "centre", "plan_to_inflated_goal": True}),  # the previous default
+    ("DWA, plan_to_inflated_goal=true", "DWA", {"plan_to_inflated_goal": True}),
+    ("DWA, plan_cost_factor=3", "DWA", {"plan_cost_factor": 3.0}),
     ("DWA-noplan", "DWA-noplan", {}),
 )
 ROOT = Path(__file__).resolve().parents[1]

@@ -305,3 +305,64 @@ def test_simplified_sampling_paths_are_shorter_with_fewer_waypoints(name):
         assert simple.length <= raw.length + 1e-9
         # the same tree: simplification starts from the raw path
         assert simple.info["tree_path_states"] == raw.info["tree_path_states"]
+
+
+def test_grid_search_cell_costs_steer_the_path_and_unit_costs_change_nothing():
+    from baselines.classical._gridsearch import grid_search
+    free = np.ones((21, 21), dtype=bool)
+    cost = np.ones((21, 21))
+    cost[3:, 10] = 50.0  # an expensive (not blocked) column, cheap only in rows 0-2
+    plain = grid_search(free, 0, 10, 20, 10, 0.15, 1.0, 10 ** 6, np.ones((21, 21)))
+    cells, reached, _ = plain
+    assert reached and len(cells) == 21 and (cells[:, 1] == 10).all()  # the straight row
+    weighted, reached, _ = grid_search(free, 0, 10, 20, 10, 0.15, 1.0, 10 ** 6, cost)
+    assert reached and (cost[weighted[:, 1], weighted[:, 0]] == 1.0).all()  # round the expensive cells
+    # search_grid without costs is the unit-cost search
+    g = rasterize(get_map("M45"), 0.15)
+    from baselines.classical._gridsearch import search_grid
+    a = search_grid(g, get_map("M45").start, get_map("M45").goal, 1.0, 10 ** 6)
+    b = search_grid(g, get_map("M45").start, get_map("M45").goal, 1.0, 10 ** 6, np.ones(g.shape))
+    assert np.array_equal(a.cells, b.cells) and a.expansions == b.expansions
+
+
+def test_dwa_any_point_cell_test_blocks_only_cells_no_pose_of_which_clears_the_radius():
+    from baselines.classical._dwa_local import clearance_grid
+    from baselines.classical._geometry import clearance, obstacle_arrays
+    from baselines.classical.dwa import blocked_below
+    m = get_map("M47")
+    circles, rects = obstacle_arrays(m)
+    res, r = 0.05, 0.3
+    x0, y0, nx, ny = -1.8, -0.8, 16, 16  # the diagonal gap between (-1.5, -0.05) and (-1.05, -0.5)
+    clear = clearance_grid(circles, rects, x0, y0, res, nx, ny)
+    assert blocked_below(r, res, "centre") == r and blocked_below(r, res, "any_point") == pytest.approx(r - res / 2 ** 0.5)
+    rng = np.random.default_rng(0)
+    blocked = np.argwhere(clear < blocked_below(r, res, "any_point"))
+    assert len(blocked) > 0
+    for j, i in blocked:
+        for u, v in rng.random((20, 2)):
+            assert clearance(x0 + (i + u) * res, y0 + (j + v) * res, circles, rects) < r
+    # the centre test closes cells that hold poses clearing the radius (the gap's clearance is 0.318)
+    assert (clear < blocked_below(r, res, "centre")).sum() > len(blocked)
+
+
+def test_dwa_passes_m47s_gap_that_the_centre_test_on_the_015_grid_closes():
+    r = run("DWA", "M47", 0)
+    assert r.success and own_violation(r, "M47") == 0.0
+    old = run("DWA", "M47", 0, settings={"plan_resolution": 0.15, "cell_test": "centre", "plan_to_inflated_goal": True})
+    assert not old.success and old.info["stop_reason"] == "no_global_plan"
+
+
+def test_dwa_makes_no_plan_to_a_goal_inside_its_inflation_unless_told_to():
+    # the goal lies 0.25 below a wall, inside the robot's 0.3
+    m = Map("G25", "narrow_passage", (0.0, -3.0), (0.0, 3.0), (Rectangle((0.0, 3.5), 4.0, 0.5),), BOUNDS)
+    r = run("DWA", m, 0)
+    assert not r.success and r.info["stop_reason"] == "no_global_plan" and r.iterations == 0
+    told = run("DWA", m, 0, settings={"plan_to_inflated_goal": True})
+    assert told.info["stop_reason"] != "no_global_plan" and own_violation(told, m) == 0.0
+
+
+def test_dwa_local_plan_stays_inside_the_window_on_an_axis_aligned_plan():
+    # a straight plan along x = 0 puts a plan point exactly half a window ahead, in the first cell beyond it
+    m = Map("AX", "simple", (0.0, -3.0), (0.0, 2.0), (Rectangle((0.0, 3.5), 4.0, 0.5),), BOUNDS)
+    r = run("DWA", m, 0)
+    assert r.success and r.info["stop_reason"] == "goal" and own_violation(r, m) == 0.0

@@ -8,8 +8,8 @@ window of the costmap around the robot:
   grid to the nearest obstacle (the costmap, before inflation);
 - :func:`wavefront`: the distance, in cells, from a set of target cells to
   every cell of the window, propagated through the 4 neighbours of each
-  cell and never through an obstacle cell (a cell closer than the robot's
-  inscribed radius to an obstacle), as ``MapGrid::computeTargetDistance``
+  cell and never through an obstacle cell (a cell that cannot hold the
+  robot's centre, by the caller's test), as ``MapGrid::computeTargetDistance``
   does; cells it cannot reach and obstacle cells are -1;
 - :func:`score_samples`: simulates every velocity sample over the horizon
   and scores it with the critics of ``DWAPlanner`` (obstacle, path
@@ -18,7 +18,9 @@ window of the costmap around the robot:
 
 All distances are exact point-to-shape distances
 (:func:`._geometry.clearance`), so a trajectory point is rejected exactly
-when it is closer than the inscribed radius to an obstacle.
+when it is closer than the inscribed radius to an obstacle; which cells
+the wavefronts treat as obstacles is the caller's choice (:mod:`.dwa`,
+``cell_test``).
 """
 from __future__ import annotations
 

@@ -16,6 +16,14 @@ inside free cells and the polyline through the centres is collision free
 under the exact cost whenever the cells are.
 
 Ties of f are broken by the smaller h (A*), then by insertion order.
+
+Weighted cells (the DWA's global plan, :mod:`.dwa`): with a cost array
+``cost`` (one value >= 1 per cell, 1 in open space) a move between two
+cells costs its length times the mean of their two costs, the way navfn's
+global plan pays the costmap's inflation cost on top of a neutral cost per
+cell; the Euclidean heuristic stays admissible and consistent because no
+cell costs less than 1. A* and Dijkstra use unit costs, which give exactly
+the unweighted step costs.
 """
 from __future__ import annotations
 
@@ -42,8 +50,9 @@ def _less(f1, h1, c1, f2, h2, c2):
 
 
 @njit(cache=True)
-def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions):
-    """Search ``free`` ((ny, nx) bool) from cell (sx, sy) to (gx, gy).
+def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions, cost):
+    """Search ``free`` ((ny, nx) bool) from cell (sx, sy) to (gx, gy); ``cost``
+    ((ny, nx) float, >= 1) weighs each move by the mean cost of its two cells.
 
     Returns (cells (k, 2) int64 rows (ix, iy) from the start to the last
     cell, reached, expansions). ``expansions`` counts nodes taken off the
@@ -53,6 +62,7 @@ def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions):
     """
     ny, nx = free.shape
     n = nx * ny
+    wcell = cost.ravel()
     g = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
     closed = np.zeros(n, dtype=np.bool_)
@@ -122,7 +132,7 @@ def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions):
             j = jy * nx + jx
             if closed[j]:
                 continue
-            ng = g[node] + (diag if k >= 4 else res)
+            ng = g[node] + (diag if k >= 4 else res) * (0.5 * (wcell[node] + wcell[j]))
             if ng < g[j]:
                 g[j] = ng
                 parent[j] = node
@@ -168,8 +178,10 @@ class GridSearchResult:
         self.goal_cell_occupied = goal_cell_occupied
 
 
-def search_grid(grid: OccupancyGrid, start, goal, h_weight: float, max_expansions: int) -> GridSearchResult:
-    """Plan on ``grid`` from ``start`` to ``goal`` (points in the map frame).
+def search_grid(grid: OccupancyGrid, start, goal, h_weight: float, max_expansions: int,
+                cost: np.ndarray | None = None) -> GridSearchResult:
+    """Plan on ``grid`` from ``start`` to ``goal`` (points in the map frame);
+    ``cost``: optional (ny, nx) cell costs >= 1 (default: all 1).
 
     The start and goal cells are always treated as free (a cell touching an
     obstacle is occupied even when the point in it is free). The returned
@@ -184,7 +196,8 @@ def search_grid(grid: OccupancyGrid, start, goal, h_weight: float, max_expansion
     free[sy, sx] = True
     free[gy, gx] = True
     cells, reached, expansions = grid_search(np.ascontiguousarray(free), int(sx), int(sy), int(gx), int(gy),
-                                             float(grid.resolution), float(h_weight), int(max_expansions))
+                                             float(grid.resolution), float(h_weight), int(max_expansions),
+                                             np.ones(free.shape) if cost is None else np.ascontiguousarray(cost, dtype=float))
     centres = grid.center_of(cells)
     parts = [np.asarray(start, dtype=float)[None], centres]
     if reached:

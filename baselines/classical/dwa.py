@@ -8,18 +8,25 @@ Marder-Eppstein et al. 2010, "The Office Marathon", ICRA). The robot is a
 unicycle (x, y, theta, v, omega) of inscribed radius ``robot_radius``, at rest
 at the start, facing the goal.
 
-1. Global plan: our A* (:class:`.astar.AStar`'s search on the 8-connected
-   0.15 grid) from the robot to the goal on the grid inflated by
-   ``plan_clearance`` (cells whose centre is closer to an obstacle are
-   occupied, as move_base's global costmap is inflated), densified to the
-   costmap resolution.
+1. Global plan: our A* (:class:`.astar.AStar`'s search, 8-connected) from
+   the robot to the goal on the global costmap: the grid of
+   ``plan_resolution`` (0.05, costmap_2d's default) inflated by
+   ``plan_clearance`` (a cell is an obstacle when no point of it clears
+   ``plan_clearance``, ``cell_test``; :func:`blocked_below`), as move_base's
+   global costmap carries the robot's inflation; the robot's own cell is
+   free (move_base clears it), a goal cell inside the inflation gives no
+   plan (navfn without a goal tolerance; ``plan_to_inflated_goal``); cells
+   may be weighted by navfn's inflation costs (``plan_cost_factor``, 0:
+   unweighted). The plan is densified to the local costmap's resolution.
 2. Every control step (dt = 0.1 s, Table 1), as dwa_local_planner does:
    - the plan is pruned up to its first point within ``prune_distance`` of
      the robot; the local plan is the pruned plan up to its first point
-     farther than half the local window; the **local goal is the last point
-     of the local plan**, i.e. the furthest point of the plan inside the
-     window;
-   - three wavefronts over the window (:func:`._dwa_local.wavefront`): the
+     farther than half the local window or outside the window's cells; the
+     **local goal is the last point of the local plan**, i.e. the furthest
+     point of the plan inside the window;
+   - three wavefronts over the window (:func:`._dwa_local.wavefront`; a cell
+     is an obstacle when no point of it clears the robot radius,
+     ``cell_test``): the
      cell distance to the local plan, to the local goal, and to the local
      goal pushed ``forward_point_distance`` further (the goal-front target);
    - the dynamic window: v in [-0.5, 1] and omega in [-pi/4, pi/4]
@@ -79,14 +86,38 @@ def densify(points: np.ndarray, spacing: float) -> np.ndarray:
     return np.vstack(out)
 
 
-def inflate(grid: OccupancyGrid, circles: np.ndarray, rects: np.ndarray, radius: float) -> OccupancyGrid:
-    """The grid with every cell whose centre is closer than ``radius`` to an obstacle occupied
-    (move_base's global costmap carries the robot's inflation, so the global plan keeps clear of it)."""
+CELL_TESTS = ("centre", "any_point")
+
+
+def blocked_below(radius: float, res: float, cell_test: str) -> float:
+    """The centre clearance below which a cell of side ``res`` is an obstacle for a robot of ``radius``.
+
+    ``"centre"``: the cell's centre is closer than ``radius``; ``"any_point"``:
+    no point of the cell clears ``radius`` (the clearance is 1-Lipschitz, so a
+    centre closer than ``radius - res / sqrt(2)`` proves it; such a cell is
+    certainly closed to the robot, the others may hold a pose that clears it).
+    """
+    if cell_test not in CELL_TESTS:
+        raise ValueError(f"cell_test must be one of {CELL_TESTS}, got {cell_test!r}")
+    return radius - (res / math.sqrt(2.0) if cell_test == "any_point" else 0.0)
+
+
+def inflate(grid: OccupancyGrid, circles: np.ndarray, rects: np.ndarray, radius: float,
+            cell_test: str = "centre", cost_factor: float = 0.0, inflation_radius: float = 0.0,
+            cost_scaling: float = 0.0):
+    """The grid with every cell closer than ``radius`` to an obstacle occupied (by ``cell_test``,
+    :func:`blocked_below`), as move_base's global costmap carries the robot's inflation, and the
+    navfn cell costs: (50 + ``cost_factor`` * inflation cost of the centre, at most 253) / 50, 1 in
+    open space (the inflation cost as in :mod:`._dwa_local`; ``cost_factor`` 0: all 1)."""
     ny, nx = grid.shape
     res = grid.resolution
     ox, oy = grid.origin
     clear = clearance_grid(circles, rects, ox - res / 2, oy - res / 2, res, nx, ny)
-    return OccupancyGrid(grid.origin, res, np.where(clear < radius, np.uint8(100), grid.data).astype(grid.data.dtype))
+    lethal = clear < blocked_below(radius, res, cell_test)
+    out = OccupancyGrid(grid.origin, res, np.where(lethal, np.uint8(100), grid.data).astype(grid.data.dtype))
+    infl = np.where(clear <= inflation_radius, 252.0 * np.exp(-cost_scaling * (clear - radius)), 0.0)
+    cost = np.minimum(50.0 + cost_factor * infl, 253.0) / 50.0
+    return out, cost
 
 
 @register
@@ -96,11 +127,15 @@ class DWA(Planner):
     kind = "polyline"
     reference = ("Fox, Burgard & Thrun 1997 (IEEE RAM 4:23); ROS move_base + dwa_local_planner "
                  "(Marder-Eppstein et al. 2010); Kong & Cheng 2023; Chang et al. 2021; Reda et al. 2025, Table 1")
+    choices = {"cell_test": CELL_TESTS}
     defaults = {
         **TABLE1,                   # Table 1 velocity limits, resolutions and dt
         # global plan: our A* (Table 1's grid)
-        "plan_resolution": 0.15,
-        "plan_clearance": 0.3,      # m: global grid cells whose centre is closer to an obstacle are occupied
+        "plan_resolution": 0.05,    # m: the global costmap's resolution (costmap_2d default)
+        "plan_clearance": 0.3,      # m: global grid cells closer to an obstacle (by cell_test) are occupied
+        "plan_cost_factor": 0.0,    # navfn's COST_FACTOR: cell cost 50 + factor * inflation cost (0: unweighted)
+        "plan_to_inflated_goal": False,  # True: plan to a goal cell inside the inflation (A*'s free goal cell)
+        "cell_test": "any_point",   # when a costmap cell is an obstacle: "centre" or "any_point" (blocked_below)
         # dwa_local_planner defaults (docs/classical.md cites them)
         "path_distance_bias": 32.0,
         "goal_distance_bias": 24.0,
@@ -131,8 +166,12 @@ class DWA(Planner):
             raise SettingsError(f"planner {self.name}: setting 'robot_radius' must exceed v_max * dt / 2 = "
                                 f"{max(s['v_max'], -s['v_min']) * s['dt'] / 2:g} m, got {s['robot_radius']!r}")
 
-    def _plan(self, grid, x, y, goal, spacing):
-        r = search_grid(grid, (x, y), goal, 1.0, 10 ** 7)
+    def _plan(self, grid, cost, x, y, goal, spacing):
+        if not self.settings["plan_to_inflated_goal"]:
+            gi, gj = np.clip(grid.cell_of([goal])[0], 0, (grid.nx - 1, grid.ny - 1))
+            if grid.data[gj, gi]:
+                return None  # navfn without a goal tolerance: the goal cell is an obstacle of the global costmap
+        r = search_grid(grid, (x, y), goal, 1.0, 10 ** 7, cost)
         if not r.reached:
             return None
         return densify(np.asarray(r.points, dtype=float), spacing)
@@ -146,9 +185,12 @@ class DWA(Planner):
         res = s["costmap_resolution"]
         nx = int(math.ceil((b.xmax - b.xmin) / res - 1e-9))
         ny = int(math.ceil((b.ymax - b.ymin) / res - 1e-9))
-        obstacle = clearance_grid(circles, rects, b.xmin, b.ymin, res, nx, ny) < s["robot_radius"]
+        obstacle = clearance_grid(circles, rects, b.xmin, b.ymin, res, nx, ny) < blocked_below(
+            s["robot_radius"], res, s["cell_test"])
         half = int(round(s["local_window"] / 2 / res))
-        grid = inflate(rasterize(m, s["plan_resolution"]), circles, rects, s["plan_clearance"])
+        grid, cell_cost = inflate(rasterize(m, s["plan_resolution"]), circles, rects, s["plan_clearance"],
+                                  s["cell_test"], s["plan_cost_factor"], s["inflation_radius"],
+                                  s["cost_scaling_factor"])
         dt = s["dt"]
         H = max(int(round(s["sim_time"] / dt)), 1)
         path_scale = s["path_distance_bias"] * res
@@ -159,7 +201,7 @@ class DWA(Planner):
         th = math.atan2(gy - y, gx - x)
         v = w = 0.0
         pts = [(x, y)]
-        plan = self._plan(grid, x, y, m.goal, res)
+        plan = self._plan(grid, cell_cost, x, y, m.goal, res)
         p0 = 0
         replans = 0
         failed_at_rest = False
@@ -187,13 +229,19 @@ class DWA(Planner):
                 out = np.flatnonzero(d > s["local_window"] / 2)
                 local = plan[p0: p0 + (int(out[0]) if len(out) else len(d))]
                 cells = np.clip(np.floor((local - (b.xmin, b.ymin)) / res).astype(np.int64), 0, (nx - 1, ny - 1))
+                ci = min(int(math.floor((x - b.xmin) / res)), nx - 1)
+                cj = min(int(math.floor((y - b.ymin) / res)), ny - 1)
+                i0, j0 = max(ci - half, 0), max(cj - half, 0)
+                i1, j1 = min(ci + half + 1, nx), min(cj + half + 1, ny)
+                # the local plan ends at the window's edge: a point half a window away can fall in the
+                # first cell beyond it (on an axis-aligned plan), where no wavefront reaches
+                inside = (cells[:, 0] >= i0) & (cells[:, 0] < i1) & (cells[:, 1] >= j0) & (cells[:, 1] < j1)
+                k = int(np.argmin(inside)) if not inside.all() else len(cells)
+                local, cells = local[: max(k, 1)], cells[: max(k, 1)]
                 free = ~obstacle[cells[:, 1], cells[:, 0]]
                 if free.any():  # targets on free cells only (the plan may graze the inflated zone)
                     local, cells = local[free], cells[free]
                 lgx, lgy = local[-1]
-                ci, cj = min(int((x - b.xmin) // res), nx - 1), min(int((y - b.ymin) // res), ny - 1)
-                i0, j0 = max(ci - half, 0), max(cj - half, 0)
-                i1, j1 = min(ci + half + 1, nx), min(cj + half + 1, ny)
                 path_grid = wavefront(obstacle, i0, j0, i1 - i0, j1 - j0, cells)
                 goal_grid = wavefront(obstacle, i0, j0, i1 - i0, j1 - j0, cells[-1:])
                 a = math.atan2(lgy - y, lgx - x)
@@ -222,7 +270,7 @@ class DWA(Planner):
                     break
                 # move_base: stop, make a new global plan from here
                 v = w = 0.0
-                plan = self._plan(grid, x, y, m.goal, res)
+                plan = self._plan(grid, cell_cost, x, y, m.goal, res)
                 p0 = 0
                 replans += 1
                 failed_at_rest = True
