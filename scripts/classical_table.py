@@ -32,10 +32,11 @@ VARIANTS = (
     ("RRT*, simplify=false", "RRT*", {"simplify": False}),
     ("APF, random_walks=5", "APF", {"random_walks": 5}),
     ("APF, random_walks=20", "APF", {"random_walks": 20}),
-    ("DWA, plan_resolution=0.15, cell_test=centre, plan_to_inflated_goal=true", "DWA",
-     {"plan_resolution": 0.15, "cell_test": "centre", "plan_to_inflated_goal": True}),  # the previous default
+    ("DWA, plan_resolution=0.15, cell_test=centre, plan_to_inflated_goal=true, plan_cost_factor=0", "DWA",
+     {"plan_resolution": 0.15, "cell_test": "centre", "plan_to_inflated_goal": True,
+      "plan_cost_factor": 0.0}),  # the previous default
     ("DWA, plan_to_inflated_goal=true", "DWA", {"plan_to_inflated_goal": True}),
-    ("DWA, plan_cost_factor=3", "DWA", {"plan_cost_factor": 3.0}),
+    ("DWA, plan_cost_factor=0", "DWA", {"plan_cost_factor": 0.0}),
     ("DWA-noplan", "DWA-noplan", {}),
 )
 ROOT = Path(__file__).resolve().parents[1]

@@ -15,9 +15,11 @@ at the start, facing the goal.
    ``plan_clearance``, ``cell_test``; :func:`blocked_below`), as move_base's
    global costmap carries the robot's inflation; the robot's own cell is
    free (move_base clears it), a goal cell inside the inflation gives no
-   plan (navfn without a goal tolerance; ``plan_to_inflated_goal``); cells
-   may be weighted by navfn's inflation costs (``plan_cost_factor``, 0:
-   unweighted). The plan is densified to the local costmap's resolution.
+   plan (navfn without a goal tolerance; ``plan_to_inflated_goal``); each
+   cell costs navfn's 50 + ``plan_cost_factor`` (navfn's COST_FACTOR, 3) x
+   its inflation cost, at most 253, so the plan keeps off the walls where
+   it can (0: unweighted). The plan is densified to the local costmap's
+   resolution.
 2. Every control step (dt = 0.1 s, Table 1), as dwa_local_planner does:
    - the plan is pruned up to its first point within ``prune_distance`` of
      the robot; the local plan is the pruned plan up to its first point
@@ -133,7 +135,7 @@ class DWA(Planner):
         # global plan: our A* (Table 1's grid)
         "plan_resolution": 0.05,    # m: the global costmap's resolution (costmap_2d default)
         "plan_clearance": 0.3,      # m: global grid cells closer to an obstacle (by cell_test) are occupied
-        "plan_cost_factor": 0.0,    # navfn's COST_FACTOR: cell cost 50 + factor * inflation cost (0: unweighted)
+        "plan_cost_factor": 3.0,    # navfn's COST_FACTOR: cell cost 50 + factor * inflation cost (0: unweighted)
         "plan_to_inflated_goal": False,  # True: plan to a goal cell inside the inflation (A*'s free goal cell)
         "cell_test": "any_point",   # when a costmap cell is an obstacle: "centre" or "any_point" (blocked_below)
         # dwa_local_planner defaults (docs/classical.md cites them)
