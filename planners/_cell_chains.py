@@ -313,6 +313,23 @@ def compact_pool(pool, live, start, count, out):  # pragma: no cover - compiled
     return pos
 
 
+@numba.njit(cache=True)
+def known_free_state(known, free, ids):  # pragma: no cover - compiled
+    """-1 if an id lies beyond the cache's arrays; else 1 if an id already in the cache has a
+    collision-free path, 0 if every id is in the cache and none has, -1 otherwise."""
+    for i in ids:
+        if i >= known.size:
+            return -1
+    all_known = True
+    for i in ids:
+        if known[i]:
+            if free[i]:
+                return 1
+        else:
+            all_known = False
+    return 0 if all_known else -1
+
+
 class ChainCache:
     """Cell-grain transitions of the population, kept per individual id (the learning RL part).
 
@@ -421,12 +438,9 @@ class ChainCache:
         """Does the population (X, ids, costs f) hold a collision-free path? New individuals are
         brought into the cache only when the ones already known hold none."""
         ids = np.asarray(ids, np.int64)
-        if ids.max() < len(self.known):
-            k = self.known[ids]
-            if (self.free[ids] & k).any():
-                return True
-            if k.all():
-                return False
+        state = known_free_state(self.known, self.free, ids)
+        if state >= 0:
+            return bool(state)
         self.update(X, ids, f, blocked)
         return bool(self.free[ids].any())
 

@@ -31,11 +31,12 @@ import math
 import numba
 import numpy as np
 
-from .qlearning import dense_skip, relu
+from .qlearning import dense_skip, greedy_rollout_net, relu
 
 __all__ = ["CellDQN", "train_kernel", "forward_cells"]
 
 BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
+_ZERO2, _ONE2 = np.zeros(2), np.ones(2)   # the (unused) input scaling of the cell input
 
 
 @numba.njit(cache=True)
@@ -372,11 +373,10 @@ class CellDQN:
                 self.syncs += 1
 
     def rollout_waypoints(self, nd: int, c2_max: int, blocked=None, fresh: bool = False):
-        from .qlearning import greedy_rollout_net
         w = self.world
         E, b1, W2, b2, W3, b3 = self.P
         seen, stamp = w.fresh_stamp()
-        out, n, ok = greedy_rollout_net(E, b1, W2, b2, W3, b3, np.zeros(2), np.ones(2), w.origin, w.res,
+        out, n, ok = greedy_rollout_net(E, b1, W2, b2, W3, b3, _ZERO2, _ONE2, w.origin, w.res,
                                         w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
                                         int(c2_max), 0, True, bool(fresh), seen, stamp,
                                         self.experienced if self.untried_target else self._no_known, self.q0s)
