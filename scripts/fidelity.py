@@ -16,7 +16,10 @@ experiment as run.
     python scripts/fidelity.py rank --base-records results/full/runs/main --common-maps
 
 ``--combine A,B`` (with ``rank``) puts several variants in at once (the
-paper-like settings of every algorithm together).
+paper-like settings of every algorithm together). ``bootstrap`` redraws
+each map's runs with replacement and reports how far the ranks move.
+
+    python scripts/fidelity.py bootstrap -n 500
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import yaml
 
@@ -244,6 +248,75 @@ def cmd_rank(args) -> int:
     return 0
 
 
+def resampled_ranks(runs: pd.DataFrame, algorithms, options: dict, n_boot: int, seed: int) -> pd.DataFrame:
+    """Friedman and SNE-SR ranks of the suite on ``n_boot`` resamples of the runs: in every
+    replicate each (algorithm, map) cell draws its runs with replacement from its own runs, and
+    the per-map median, mean and best are recomputed from the draw. Returns one row per
+    (replicate, algorithm) with its ``friedman_rank`` and ``sne_sr_rank``."""
+    from stats.nonparametric import friedman
+    from stats.ranking import sne_sr
+    from stats.tidy import map_order
+    d = runs[runs["planner"].isin(list(algorithms)) & np.isfinite(runs["cost"])]
+    maps = map_order(d["map"])
+    algos = list(algorithms)
+    n_runs = int(d.groupby(["map", "planner"])["run"].nunique().max())
+    C = np.full((len(maps), len(algos), n_runs), np.nan)
+    for (m, a), g in d.groupby(["map", "planner"]):
+        c = g.sort_values("run")["cost"].to_numpy(float)
+        C[maps.index(m), algos.index(a), :len(c)] = c
+    counts = np.sum(np.isfinite(C), axis=2)
+    if (counts == 0).any():
+        raise SystemExit("error: an algorithm has no finished run on some map; resampling needs every cell")
+    ties = {"tie_tolerance": float(options["tie_tolerance"]), "tie_decimals": options["tie_decimals"]}
+    rng = np.random.default_rng(seed)
+    out = []
+    for b in range(n_boot):
+        pick = (rng.random(C.shape) * counts[:, :, None]).astype(np.int64)   # runs of each cell, with replacement
+        R = np.take_along_axis(C, pick, axis=2)
+        frame = lambda x: pd.DataFrame(x, index=maps, columns=algos)   # noqa: E731
+        fr = friedman(frame(np.median(R, axis=2)), tie_correction=options["tie_correction"], **ties)
+        sv = np.mean(R, axis=2) if options["sr_on"] == "mean" else np.median(R, axis=2)
+        sn = sne_sr(frame(np.min(R, axis=2)), frame(sv), sr_on=options["sr_on"], **ties)
+        out.append(pd.DataFrame({"replicate": b, "algorithm": algos, "friedman_rank": np.asarray(fr.rank),
+                                 "sne_sr_rank": sn.table["rank"].reindex(algos).to_numpy()}))
+    return pd.concat(out, ignore_index=True)
+
+
+def cmd_bootstrap(args) -> int:
+    """How far the ranks move when each map's runs are drawn again (with replacement): per
+    algorithm, the rank as run, the 5-95 % range of the resampled ranks and the share of
+    resamples within 2 places of the paper's rank, for the Friedman and the SNE-SR ranking."""
+    from report.paper import paper_table
+    from stats.suites import name_key
+    from stats.suites import options as suite_options
+    cfg = _config(args.config)
+    suite = _suite(cfg)
+    options = suite_options(cfg.get("suites") or {})
+    base = pd.read_parquet(Path(args.base or ROOT / f"results/{cfg['experiment']}/runs.parquet"))
+    base = base[base["study"] == "main"]
+    r = resampled_ranks(base, suite["algorithms"], options, args.n, args.seed)
+    paper = paper_table(suite.get("paper_table", "table2")).assign(_k=lambda t: t["algorithm"].map(name_key))
+    as_run = ranks_with(base, [], suite, options).set_index("algorithm")
+    rows = []
+    for a, g in r.groupby("algorithm", sort=False):
+        pr = paper.set_index("_k").loc[name_key(a)]
+        row = {"algorithm": a}
+        for c in ("friedman_rank", "sne_sr_rank"):
+            x = g[c].to_numpy(float)
+            row[f"{c} as run"] = int(as_run.at[a, c])
+            row[f"{c} 5-95 %"] = f"{int(np.percentile(x, 5))}-{int(np.percentile(x, 95))}"
+            row[f"{c} paper"] = int(pr[c])
+            row[f"{c} within 2 of paper %"] = round(100 * float(np.mean(np.abs(x - pr[c]) <= 2)), 1)
+        rows.append(row)
+    out = pd.DataFrame(rows).sort_values("friedman_rank paper")
+    print(f"{args.n} resamples of the runs of each (algorithm, map), seed {args.seed}")
+    print(out.to_string(index=False))
+    if args.out:
+        out.to_csv(args.out, index=False)
+        print(f"wrote {args.out}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", default=str(ROOT / "config/full.yaml"), help="the experiment (default: full)")
@@ -271,8 +344,14 @@ def main(argv=None) -> int:
     k.add_argument("--tie-decimals", type=int, help="override options.tie_decimals")
     k.add_argument("--show-ranks", action="store_true", help="print the full ranking of the experiment as run")
     k.add_argument("--out", help="write the table as CSV")
+    bt = sub.add_parser("bootstrap", help="the ranks' spread when each map's runs are drawn again")
+    bt.add_argument("--base", help="the experiment's tidy table (default: results/<experiment>/runs.parquet)")
+    bt.add_argument("-n", type=int, default=500, help="resamples (default 500)")
+    bt.add_argument("--seed", type=int, default=0)
+    bt.add_argument("--out", help="write the table as CSV")
     args = ap.parse_args(argv)
-    return {"run": cmd_run, "collect": cmd_collect, "compare": cmd_compare, "rank": cmd_rank}[args.cmd](args)
+    return {"run": cmd_run, "collect": cmd_collect, "compare": cmd_compare, "rank": cmd_rank,
+            "bootstrap": cmd_bootstrap}[args.cmd](args)
 
 
 if __name__ == "__main__":
