@@ -142,60 +142,49 @@ def apf_run(sx, sy, gx, gy, circles, rects, bounds, step, k_att, k_rep, rho0, n,
             break
         fx, fy = apf_force(x, y, gx, gy, circles, rects, k_att, k_rep, rho0, n, d, ux, uy)
         fn = math.sqrt(fx * fx + fy * fy)
+        stuck = 0                       # 2: local minimum, 3: oscillation (STOP_REASONS)
         if fn < force_tol:
-            if walks < max_walks:
-                k, it, x, y = _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter)
-                walks += 1
-                best = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
-                best_at = it
-                revisits = 0
-                continue
-            status = 2
-            break
-        nx_ = x + step * fx / fn
-        ny_ = y + step * fy / fn
-        if not segment_free(x, y, nx_, ny_, circles, rects):
-            status = 4
-            break
-        if nx_ < bounds[0] or nx_ > bounds[1] or ny_ < bounds[2] or ny_ > bounds[3]:
-            status = 5
-            break
-        x, y = nx_, ny_
-        pts[k, 0] = x
-        pts[k, 1] = y
-        it += 1
-        # oscillation: coming back to a point visited a while ago
-        lo = max(0, k - revisit_window)
-        hi = k - revisit_lag
-        for j in range(lo, hi):
-            if (pts[j, 0] - x) ** 2 + (pts[j, 1] - y) ** 2 <= rr2:
-                revisits += 1
+            stuck = 2
+        else:
+            nx_ = x + step * fx / fn
+            ny_ = y + step * fy / fn
+            if not segment_free(x, y, nx_, ny_, circles, rects):
+                status = 4
                 break
-        k += 1
-        if revisits >= revisit_limit:
-            if walks < max_walks:
+            if nx_ < bounds[0] or nx_ > bounds[1] or ny_ < bounds[2] or ny_ > bounds[3]:
+                status = 5
+                break
+            x, y = nx_, ny_
+            pts[k, 0] = x
+            pts[k, 1] = y
+            it += 1
+            # oscillation: coming back to a point visited a while ago
+            lo = max(0, k - revisit_window)
+            hi = k - revisit_lag
+            for j in range(lo, hi):
+                if (pts[j, 0] - x) ** 2 + (pts[j, 1] - y) ** 2 <= rr2:
+                    revisits += 1
+                    break
+            k += 1
+            if revisits >= revisit_limit:
+                stuck = 3
+            else:
+                # local minimum: no progress towards the goal over a window
+                rg = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
+                if rg < best - progress_tol:
+                    best = rg
+                    best_at = it
+                elif it - best_at >= progress_window:
+                    stuck = 2
+        if stuck:
+            if walks < max_walks:       # escape by a random walk, then descend again
                 k, it, x, y = _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter)
                 walks += 1
                 best = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
                 best_at = it
                 revisits = 0
                 continue
-            status = 3
-            break
-        # local minimum: no progress towards the goal over a window
-        rg = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
-        if rg < best - progress_tol:
-            best = rg
-            best_at = it
-        elif it - best_at >= progress_window:
-            if walks < max_walks:
-                k, it, x, y = _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter)
-                walks += 1
-                best = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
-                best_at = it
-                revisits = 0
-                continue
-            status = 2
+            status = stuck
             break
     return pts[:k].copy(), status, it, walks
 
