@@ -23,12 +23,11 @@ move wherever a chain has moved.
 """
 from __future__ import annotations
 
-import math
 
 import numba
 import numpy as np
 
-from rp2b.kernels import _segment_hits_circle, _segment_hits_rect, batch_spline_samples
+from rp2b.kernels import _segment_hits_circle, _segment_hits_rect, batch_spline_samples, path_length
 
 from rp2b.spline import as_population
 
@@ -155,15 +154,9 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
 def polyline_lengths(Q):  # pragma: no cover - compiled
     """Length of each polyline Q[p] (P, m, 2), summed segment by segment as the cost kernel does
     (rp2b.kernels._polyline_core), so the same points give the same bits."""
-    P, m = Q.shape[0], Q.shape[1]
-    out = np.empty(P)
-    for p in range(P):
-        L = 0.0
-        for j in range(m - 1):
-            dx = Q[p, j + 1, 0] - Q[p, j, 0]
-            dy = Q[p, j + 1, 1] - Q[p, j, 1]
-            L += math.sqrt(dx * dx + dy * dy)
-        out[p] = L
+    out = np.empty(Q.shape[0])
+    for p in range(Q.shape[0]):
+        out[p] = path_length(Q, p)
     return out
 
 

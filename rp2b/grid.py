@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from .kernels import path_length
 from .maps import Circle, Map
 from .spline import as_population
 
@@ -220,11 +221,7 @@ def _grid_batch(Q, ox, oy, res, pen, outside, beta, cost, length, penalty):
     # coordinates before the integer conversion
     lim = 4.0 * (pen.shape[0] + pen.shape[1]) + 4.0
     for p in range(P):
-        L = 0.0
-        for j in range(m - 1):
-            dx = Q[p, j + 1, 0] - Q[p, j, 0]
-            dy = Q[p, j + 1, 1] - Q[p, j, 1]
-            L += math.sqrt(dx * dx + dy * dy)
+        L = path_length(Q, p)
         pt = 0.0
         for j in range(m):
             u = _round_half_away((Q[p, j, 0] - ox) / res)

@@ -240,6 +240,18 @@ def _pair_scratch(m, nb):
     return np.empty(n, np.int64), np.empty(n, np.int64)
 
 
+@njit(cache=True, inline="always")
+def path_length(Q, p):
+    """Length of the polyline Q[p] of a (P, m, 2) array, summed segment by segment in the order
+    of :func:`_polyline_core`, so the same points give the same bits."""
+    L = 0.0
+    for j in range(Q.shape[1] - 1):
+        dx = Q[p, j + 1, 0] - Q[p, j, 0]
+        dy = Q[p, j + 1, 1] - Q[p, j, 1]
+        L += math.sqrt(dx * dx + dy * dy)
+    return L
+
+
 @njit(cache=True)
 def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc):
     """(length, violation summed over obstacles) of the polyline (qx, qy).
