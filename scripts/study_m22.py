@@ -16,13 +16,13 @@ study resumes (``--resume``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from rp2b.runlog import RunLog
 from rp2b.runner import derive_seed, run
 
 PAPER_MEDIAN = {"QSMODE": 9.2716, "DQSMODE": 9.2734}
@@ -53,29 +53,18 @@ def main(argv=None) -> int:
     if bad:
         ap.error(f"unknown variant(s) {bad}; known: {list(VARIANTS)}")
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    path = Path(a.runs)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    done = {}
-    if (a.resume or a.report_only) and path.exists():
-        for line in path.read_text().splitlines():
-            d = json.loads(line)
-            done[(d["variant"], d["run"])] = d
-    elif path.exists():
-        path.unlink()
-    with path.open("a") as fh:
-        for label in a.variants:
-            planner, settings, opts = VARIANTS[label]
-            for i in range(a.seeds):
-                if (label, i) in done or a.report_only:
-                    continue
-                seed = derive_seed(a.base_seed, "MODE", "M22", i)
-                r = run(planner, "M22", seed, settings=settings, **{"budget_scale": 1.0, **opts})
-                d = {"variant": label, "run": i, "seed": seed, "cost": r.cost, "success": r.success,
-                     "fes_used": r.fes_used, "wall_time": r.wall_time, "status": r.status}
-                done[(label, i)] = d
-                fh.write(json.dumps(d) + "\n")
-                fh.flush()
-                print(f"{label}: run {i} cost {r.cost:.4f} ({r.wall_time:.1f} s)", flush=True)
+    log = RunLog(a.runs, lambda d: (d["variant"], d["run"]), a.resume or a.report_only)
+    done = log.done
+    for label in a.variants:
+        planner, settings, opts = VARIANTS[label]
+        for i in range(a.seeds):
+            if (label, i) in done or a.report_only:
+                continue
+            seed = derive_seed(a.base_seed, "MODE", "M22", i)
+            r = run(planner, "M22", seed, settings=settings, **{"budget_scale": 1.0, **opts})
+            log.add({"variant": label, "run": i, "seed": seed, "cost": r.cost, "success": r.success,
+                     "fes_used": r.fes_used, "wall_time": r.wall_time, "status": r.status})
+            print(f"{label}: run {i} cost {r.cost:.4f} ({r.wall_time:.1f} s)", flush=True)
     text = table(done, a)
     print(text)
     if a.out:

@@ -12,13 +12,13 @@ interrupted study keeps what it finished and ``--resume`` continues it.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from rp2b.runlog import RunLog
 from rp2b.runner import derive_seed, run
 
 PLANNERS = ("QSMODE", "DQSMODE", "MODE")
@@ -44,33 +44,22 @@ def main(argv=None) -> int:
                     help="only tabulate the runs already in --runs (e.g. of an unfinished study)")
     a = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    runs_path = Path(a.runs)
-    runs_path.parent.mkdir(parents=True, exist_ok=True)
-    done = {}
-    if (a.resume or a.report_only) and runs_path.exists():
-        for line in runs_path.read_text().splitlines():
-            d = json.loads(line)
-            done[(d["planner"], d["map"], d["run"])] = d
-    elif runs_path.exists():
-        runs_path.unlink()
+    log = RunLog(a.runs, lambda d: (d["planner"], d["map"], d["run"]), a.resume or a.report_only)
+    done = log.done
     if a.report_only:
         a.planners = [p for p in a.planners if any(k[0] == p for k in done)]
-    with runs_path.open("a") as fh:
-        for m in a.maps:
-            for p in a.planners:
-                for i in range(a.seeds):
-                    if (p, m, i) in done or a.report_only:
-                        continue
-                    seed = derive_seed(a.base_seed, p, m, i)
-                    r = run(p, m, seed, budget_scale=a.budget_scale)
-                    d = {"planner": p, "map": m, "run": i, "seed": seed, "cost": r.cost,
+    for m in a.maps:
+        for p in a.planners:
+            for i in range(a.seeds):
+                if (p, m, i) in done or a.report_only:
+                    continue
+                seed = derive_seed(a.base_seed, p, m, i)
+                r = run(p, m, seed, budget_scale=a.budget_scale)
+                log.add({"planner": p, "map": m, "run": i, "seed": seed, "cost": r.cost,
                          "success": r.success, "wall_time": r.wall_time, "fes_used": r.fes_used,
                          "reward_queries": r.reward_queries, "status": r.status, "error": r.error,
-                         "info": {k: v for k, v in r.info.items() if k != "traceback"}}
-                    done[(p, m, i)] = d
-                    fh.write(json.dumps(d, default=float) + "\n")
-                    fh.flush()
-                    print(f"{p:8s} {m:4s} run {i}: {r.status} cost {r.cost} ({r.wall_time:.1f} s)", flush=True)
+                         "info": {k: v for k, v in r.info.items() if k != "traceback"}})
+                print(f"{p:8s} {m:4s} run {i}: {r.status} cost {r.cost} ({r.wall_time:.1f} s)", flush=True)
     text = table(done, a)
     print(text)
     if a.out:
