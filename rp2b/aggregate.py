@@ -53,6 +53,18 @@ def records_to_frame(records: Iterable[dict]) -> pd.DataFrame:
     return df
 
 
+def finished_records(folder: str | Path) -> pd.DataFrame:
+    """The tidy rows of every finished run record under ``folder`` (``**/run*.json``, in name
+    order); a record still being written (not yet valid JSON) is skipped."""
+    records = []
+    for f in sorted(Path(folder).rglob("run*.json")):
+        try:
+            records.append(json.loads(f.read_text()))
+        except json.JSONDecodeError:
+            continue
+    return records_to_frame(records)
+
+
 def aggregate_files(files: Iterable[str | Path], out: str | Path) -> pd.DataFrame:
     records: list[dict] = []
     for f in files:

@@ -36,7 +36,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from rp2b.aggregate import records_to_frame  # noqa: E402
+from rp2b.aggregate import finished_records, records_to_frame  # noqa: E402
 from rp2b.batch import parse_runs, run_job  # noqa: E402
 from rp2b.maps import get_map, map_ids  # noqa: E402
 
@@ -87,15 +87,10 @@ def cmd_run(args) -> int:
 
 def records_frame(d: Path) -> pd.DataFrame:
     """The tidy rows of every finished run record under ``d`` (``**/run*.json``)."""
-    recs = []
-    for f in sorted(d.rglob("run*.json")):
-        try:
-            recs.append(json.loads(f.read_text()))
-        except json.JSONDecodeError:
-            continue   # a record being written
-    if not recs:
+    df = finished_records(d)
+    if df.empty:
         raise SystemExit(f"error: {d}: no run records")
-    return records_to_frame(recs)
+    return df
 
 
 def cmd_collect(args) -> int:

@@ -22,7 +22,6 @@ processes. Then the statistics of :mod:`stats.rl_study` are tabulated into
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -64,14 +63,8 @@ def _task(kind, conf, map_id, runs, base_seed, budget_scale, out_dir):
 
 
 def _records(out_dir: Path) -> pd.DataFrame:
-    from rp2b.aggregate import records_to_frame
-    recs = []
-    for f in sorted(out_dir.rglob("run*.json")):
-        try:
-            recs.append(json.loads(f.read_text()))
-        except json.JSONDecodeError:
-            continue
-    return records_to_frame(recs) if recs else pd.DataFrame()
+    from rp2b.aggregate import finished_records
+    return finished_records(out_dir)
 
 
 def _fmt(v, digits=3):
