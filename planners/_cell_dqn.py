@@ -322,24 +322,20 @@ class CellDQN:
         self.syncs = 0
         self.last_loss = float("nan")
 
-    def _rows(self, cells) -> np.ndarray:
-        c = np.asarray(cells, np.int64).reshape(-1, 2)
-        return c[:, 1] * self.world.nx + c[:, 0]
-
     def remember(self, s, a, r, s2, done, returns=None) -> None:
+        """Store the transitions (cells s, actions a, rewards r, cells s2, done flags, and the
+        returns G or None) in the replay memory, as the rows of :meth:`remember_chains`."""
         n = len(a)
         if n == 0:
             return
-        rows, rows2 = self._rows(s), self._rows(s2)
-        a = np.asarray(a, np.int64)
-        self.experienced[rows, a] = True
-        k = min(n, self.capacity)
-        pos = (self.pos + np.arange(k)) % self.capacity
-        self.S[pos], self.A[pos], self.R[pos] = rows[-k:], a[-k:], np.asarray(r, float)[-k:]
-        self.S2[pos], self.D[pos] = rows2[-k:], np.asarray(done, bool)[-k:]
-        self.G[pos] = np.nan if returns is None else np.asarray(returns, float)[-k:]
-        self.pos = int((self.pos + k) % self.capacity)
-        self.size = min(self.size + k, self.capacity)
+        rows = np.empty((n, 8))
+        rows[:, 0:2] = np.asarray(s).reshape(-1, 2)
+        rows[:, 2] = a
+        rows[:, 3:5] = np.asarray(s2).reshape(-1, 2)
+        rows[:, 5] = np.asarray(done, bool)
+        rows[:, 6] = r
+        rows[:, 7] = np.nan if returns is None else returns
+        self.remember_chains(rows, np.zeros(1, np.int64), np.array([n], np.int64), returns is not None)
 
     def remember_chains(self, pool, start, count, returns: bool) -> int:
         """:meth:`remember` of the chain rows of a :class:`~planners._cell_chains.ChainCache` pool
