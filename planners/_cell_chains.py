@@ -418,10 +418,7 @@ class ChainCache:
         self.count[nid] = 0
         if not sel.size:
             return
-        if not rw.tabulate:
-            packed[:, 6] = rw._values(packed[:, :3].astype(np.int64))
-        elif len(miss):
-            store_rewards_packed(rw.R, miss, rw._values(miss), packed)
+        rw.complete(packed, miss)
         at = self._reserve(len(packed), ids)
         store_chains(packed, offsets, reached, self.gamma, self.backward, self.pool, at, nid[sel],
                      self.start, self.count)
@@ -543,11 +540,15 @@ class RewardTable:
         """Column 6 (the reward) of packed transition rows (see :func:`pack_chains`; columns 0-2,
         the cell and the action, are read). Without ``tabulate`` every move is a reward query
         (as the literal reading's queries) and nothing is kept."""
+        self.complete(T, lookup_rewards_packed(self.R, T) if self.tabulate else None)
+
+    def complete(self, T: np.ndarray, miss) -> None:
+        """The second half of :meth:`fill_packed`, after :func:`lookup_rewards_packed` has filled
+        the known rewards and returned the pairs ``miss`` to query (None without ``tabulate``:
+        every move is queried)."""
         if not self.tabulate:
             T[:, 6] = self._values(T[:, :3].astype(np.int64))
-            return
-        miss = lookup_rewards_packed(self.R, T)
-        if len(miss):
+        elif len(miss):
             store_rewards_packed(self.R, miss, self._values(miss), T)
 
     def _values(self, miss) -> np.ndarray:
