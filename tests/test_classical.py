@@ -1,7 +1,9 @@
 """The six classical planners: A*, Dijkstra, RRT, RRT*, APF, DWA (and the plan-less DWA-noplan)."""
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -366,3 +368,16 @@ def test_dwa_local_plan_stays_inside_the_window_on_an_axis_aligned_plan():
     m = Map("AX", "simple", (0.0, -3.0), (0.0, 2.0), (Rectangle((0.0, 3.5), 4.0, 0.5),), BOUNDS)
     r = run("DWA", m, 0)
     assert r.success and r.info["stop_reason"] == "goal" and own_violation(r, m) == 0.0
+
+
+def test_dwa_coarse_plan_is_the_earlier_default_bit_for_bit():
+    """DWA-coarse-plan (the 0.15 grid plan, cell-centre test, unweighted cells, plans to an
+    inflated goal) reproduces the records of the implementation before the move_base-like
+    global costmap became the default (tests/data/dwa_coarse_plan_records.json)."""
+    recs = json.loads((Path(__file__).parent / "data" / "dwa_coarse_plan_records.json").read_text())
+    assert get_planner("DWA-coarse-plan").family == "classical"
+    for m, want in recs.items():
+        r = run("DWA-coarse-plan", m, 0)
+        got = {"cost": r.cost, "success": r.success, "status": r.status, "n_path_points": r.n_path_points,
+               "path": [list(map(float, q)) for q in r.path], "stop_reason": r.info.get("stop_reason")}
+        assert got == want, m

@@ -69,7 +69,7 @@ import numpy as np
 from rp2b.grid import OccupancyGrid, rasterize
 from rp2b.planner import Planner, PolylinePlan, SettingsError
 from rp2b.problem import Problem
-from rp2b.registry import register
+from rp2b.registry import register, register_variant
 
 from ._dwa_local import TABLE1, clearance_grid, lattice, score_samples, wavefront
 from ._geometry import obstacle_arrays, segment_free
@@ -314,3 +314,14 @@ class DWA(Planner):
                 "final_goal_distance": float(math.hypot(gx - pts[-1][0], gy - pts[-1][1]))}
         self.info.update(info)
         return PolylinePlan(np.array(pts, dtype=float), reason == "goal", steps, info)
+
+
+#: DWA's global costmap before the move_base-like defaults (docs/classical.md): the plan on
+#: Table 1's 0.15 grid, a cell blocked when its centre is closer than the radius, unweighted
+#: cells, and a plan also to a goal cell inside the inflation. Kept by name, bit for bit
+#: (tests/test_classical.py compares its runs with records of the earlier implementation).
+COARSE_PLAN = {"plan_resolution": 0.15, "cell_test": "centre", "plan_to_inflated_goal": True,
+               "plan_cost_factor": 0.0}
+register_variant("DWA-coarse-plan", DWA, reference=DWA.reference + "; the 0.15 grid plan of the first "
+                 "plan-following version (docs/classical.md)", **COARSE_PLAN)
+
