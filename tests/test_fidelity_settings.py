@@ -38,13 +38,13 @@ def drive(algo, p, on_tell=None):
 
 @pytest.mark.parametrize("name, setting, standard", [
     ("CMAES", "restart", True), ("CMAES", "rate_dimension", "search"), ("HHO", "schedule", "fes"),
-    ("HHO", "energy_decay", True), ("FA", "distance", "normalised"), ("SA", "delta", "relative")])
+    ("HHO", "energy_decay", True), ("HHO", "accounting", "distinct"), ("HHO", "clip_dives", True), ("FA", "distance", "normalised"), ("SA", "delta", "relative")])
 def test_standard_form_is_the_default(name, setting, standard):
     assert get_planner(name).defaults[setting] == standard
 
 
-@pytest.mark.parametrize("name, setting", [("HHO", "schedule"), ("FA", "distance"), ("SA", "delta"),
-                                           ("CMAES", "rate_dimension")])
+@pytest.mark.parametrize("name, setting", [("HHO", "schedule"), ("HHO", "accounting"), ("FA", "distance"),
+                                           ("SA", "delta"), ("CMAES", "rate_dimension")])
 def test_unknown_reading_is_refused(name, setting):
     from rp2b.planner import SettingsError
     with pytest.raises(SettingsError, match=setting):
@@ -74,6 +74,95 @@ def test_hho_iteration_schedule_never_reaches_zero_energy():
     assert seen[-1][1] > 0.1
     _, _, fes_seen = _limits()
     assert fes_seen[-1][1] < seen[-1][1]           # the FE schedule decays further
+
+
+def _recorded(max_fes=3000, seed=0, **settings):
+    """An HHO run on the sphere whose objective records every scored batch with the stage
+    that asked for it: a list of (stage, rows, costs)."""
+    batches, stage = [], ["setup"]
+
+    def objective(X):
+        f = sphere(X)
+        batches.append((stage[0], X.copy(), f.copy()))
+        return f
+    p = Problem.from_function(objective, -10 * np.ones(6), 10 * np.ones(6), max_fes)
+    algo = get_planner("HHO")(**settings)
+    algo.problem, algo.rng = p, np.random.default_rng(seed)
+    algo.setup(p, algo.rng)
+    try:
+        while True:
+            X = algo.ask()
+            stage[0] = algo._stage
+            algo.tell(X, p.evaluate(X))
+    except BudgetExhausted:
+        pass
+    return algo, p, batches
+
+
+def test_hho_default_runs_match_the_records_made_before_the_accounting_settings():
+    """Seeded default runs (5 % budget, seed 0) are those of the implementation before
+    ``accounting`` and ``clip_dives`` existed (tests/data/hho_default_records.json)."""
+    import json
+    from pathlib import Path
+
+    from rp2b.runner import run
+    recs = json.loads((Path(__file__).parent / "data" / "hho_default_records.json").read_text())
+    for m, want in recs.items():
+        d = run("HHO", m, 0, budget_scale=0.05).comparable()
+        assert {k: d[k] for k in want} == want, m
+
+
+@pytest.mark.parametrize("max_fes", [1, 29, 31, 1237, 3000])
+def test_hho_reference_accounting_spends_the_budget_exactly(max_fes):
+    algo, p, batches = _recorded(max_fes, accounting="reference")
+    assert p.fes == max_fes == sum(len(f) for _, _, f in batches)
+    if max_fes > 100:
+        assert algo.info["reevaluations"] > 0
+
+
+def test_hho_reference_accounting_charges_the_repeated_scores():
+    algo, _, batches = _recorded(3000, accounting="reference")
+    moves = [X for stage, X, _ in batches if stage == "move"]
+    assert all(len(X) == 30 for X in moves[:-1])        # every hawk scored each iteration
+    dives = [(X, f) for stage, X, f in batches if stage in ("dive_y", "dive_z")]
+    assert dives
+    seen = {}
+    for stage, X, f in batches:
+        for x, c in zip(X, f):
+            seen.setdefault(x.tobytes(), c)
+    for X, f in dives:                                  # (candidate, own position) pairs
+        if len(X) % 2 == 0:
+            own = X[1::2]
+            assert all(x.tobytes() in seen for x in own)
+            assert np.array_equal(f[1::2], sphere(own))
+    repeats = sum(len(f) for _, _, f in batches) - len(seen)
+    assert repeats >= algo.info["reevaluations"] > 0
+    dist, _, distinct = _recorded(3000)
+    rows = np.concatenate([X for _, X, _ in distinct])
+    assert "reevaluations" not in dist.info             # the default scores only new positions
+    assert len(rows) - len(np.unique(rows, axis=0)) < repeats / 10   # (hawks clipped onto one corner aside)
+
+
+@pytest.mark.parametrize("schedule", ["fes", "iterations"])
+def test_hho_reference_accounting_runs_fewer_iterations(schedule):
+    ref, p_ref, _ = _recorded(3000, accounting="reference", schedule=schedule)
+    dist, p_dist, _ = _recorded(3000, schedule=schedule)
+    assert p_ref.fes == p_dist.fes == 3000
+    assert ref._generation < dist._generation
+    if schedule == "iterations":                        # the budget ends with |E| still large
+        assert ref.last_limit > dist.last_limit
+
+
+def test_hho_dives_leave_the_box_only_when_unclipped():
+    lb, ub = -10.0, 10.0
+    for clip_dives in (True, False):
+        for accounting in ("distinct", "reference"):
+            _, p, batches = _recorded(3000, accounting=accounting, clip_dives=clip_dives)
+            assert p.fes == 3000
+            outside = {stage: any(np.any((X < lb) | (X > ub)) for s, X, _ in batches if s == stage)
+                       for stage in ("move", "dive_y", "dive_z")}
+            assert not outside["move"]                  # positions are clipped at each iteration's start
+            assert (outside["dive_y"] or outside["dive_z"]) == (not clip_dives)
 
 
 # ---------------------------------------------------------------------- FA

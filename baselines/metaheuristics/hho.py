@@ -45,6 +45,22 @@ the budget runs out before t reaches T and the energy never decays to 0.
 ``energy_decay=False`` draws E uniformly from [-energy, energy] throughout
 (Table 1 of Reda et al. 2025 read literally: "escaping energy randomly
 varies between [-2, 2]").
+
+Two settings give the evaluation accounting of the authors' reference code
+(HHO.m) under an FE budget that charges every call of the cost function:
+``accounting="reference"`` scores every hawk at the start of each iteration,
+moved or not, and asks each dive comparison F(candidate) < F(X) for the
+hawk's own cost again, so a dive batch is the pairs (candidate, own
+position); the hawk takes the cost just returned (equal to the known one, the
+cost being deterministic), and every such row is charged to the budget like
+any other. ``info["reevaluations"]`` counts the repeated rows of the
+completed batches. ``clip_dives=False`` scores the dive candidates Y and Z
+as computed, outside the box if they fall there (the cost model scores any
+coordinates), and applies the box to the positions at the start of the next
+iteration only; a hawk moved by clipping is scored again. The run's result
+is still the problem's best over every scored row, which may then lie
+outside the box. The defaults (``"distinct"``, ``True``) are the forms
+described above.
 """
 from __future__ import annotations
 
@@ -73,10 +89,11 @@ def levy_flight(rng: np.random.Generator, shape, beta: float = 1.5, scale: float
 
 
 @njit(cache=True)
-def _hho_moves(X, Xr, Xm, U, limit, lb, ub):
+def _hho_moves(X, Xr, Xm, U, limit, lb, ub, clip_dives=True):
     """One HHO move for every hawk, given the per-hawk uniforms U (9, n):
     E0, J, q, r, r1, r2, r3, r4 and the random hawk. Returns the clipped new
-    positions (for dive hawks: their candidate Y), the dive mask and E."""
+    positions (for dive hawks: their candidate Y, clipped only if ``clip_dives``),
+    the dive mask and E."""
     n, d = X.shape
     new = np.empty_like(X)
     dive = np.zeros(n, dtype=np.bool_)
@@ -111,6 +128,8 @@ def _hho_moves(X, Xr, Xm, U, limit, lb, ub):
             else:                                          # Eq. (12)
                 for j in range(d):
                     new[i, j] = Xr[j] - e * abs(J * Xr[j] - Xm[j])
+            if not clip_dives:
+                continue
         for j in range(d):
             v = new[i, j]
             if not v >= lb[j]:      # also catches NaN
@@ -122,11 +141,11 @@ def _hho_moves(X, Xr, Xm, U, limit, lb, ub):
 
 
 @njit(cache=True)
-def _hho_step(X, stale, Xr, U, limit, lb, ub):
+def _hho_step(X, stale, Xr, U, limit, lb, ub, clip_dives=True):
     """:func:`_hho_moves` with X_m = X.mean(axis=0) (numpy's summation order), then every
     hawk that is not diving takes its new position (and becomes stale); returns E, the
     diving hawks and their candidates Y."""
-    new, dive, E = _hho_moves(X, Xr, column_mean(X), U, limit, lb, ub)
+    new, dive, E = _hho_moves(X, Xr, column_mean(X), U, limit, lb, ub, clip_dives)
     n, d = X.shape
     nd = 0
     for i in range(n):
@@ -191,8 +210,11 @@ class HHO(AskTellPlanner):
         "levy_scale": 0.01,  # the constant 0.01 of Eq. (9)
         "schedule": "fes",   # t / T = FEs used / MaxFEs; "iterations": t iterations of T = MaxFEs / pop_size
         "energy_decay": True,  # False: E ~ U(-energy, energy) without the factor (1 - t/T)
+        "accounting": "distinct",  # "reference": also charge the re-evaluations of HHO.m (every hawk
+                                   # each iteration, the hawk's own cost in every dive comparison)
+        "clip_dives": True,  # False: the dive candidates Y, Z are scored unclipped (box applied next iteration)
     }
-    choices = {"schedule": ("fes", "iterations")}
+    choices = {"schedule": ("fes", "iterations"), "accounting": ("distinct", "reference")}
 
     def setup(self, problem: Problem, rng: np.random.Generator) -> None:
         if self.settings["pop_size"] < 1:
@@ -210,6 +232,8 @@ class HHO(AskTellPlanner):
         self._generation = 0
         self.last_energy: np.ndarray | None = None
         self.last_limit: float | None = None
+        self._reference = self.settings["accounting"] == "reference"
+        self._clip_dives = bool(self.settings["clip_dives"])
 
     # ------------------------------------------------------------ one iteration
     def _update_rabbit(self) -> None:
@@ -228,40 +252,73 @@ class HHO(AskTellPlanner):
         else:
             limit = s["energy"] * max(0.0, 1.0 - p.fes / p.max_fes)
         U = self.rng.random((9, n))        # E0, J, q, r, r1, r2, r3, r4, random hawk
-        E, self._dive, self._Y = _hho_step(self.X, self.stale, self.rabbit, U, limit, self.lb, self.ub)
+        if self._clip_dives:
+            E, self._dive, self._Y = _hho_step(self.X, self.stale, self.rabbit, U, limit, self.lb, self.ub)
+        else:
+            E, self._dive, self._Y = _hho_step(self.X, self.stale, self.rabbit, U, limit, self.lb, self.ub,
+                                               False)
         self.last_energy, self.last_limit = E, limit
         self._stage = "dive_y" if self._dive.size else "move"
         self._generation += 1
         self.info["dives"] = self.info.get("dives", 0) + int(self._dive.size)
 
+    def _with_own_costs(self, C: np.ndarray, hawks: np.ndarray) -> np.ndarray:
+        """accounting="reference": each candidate row followed by its hawk's current position,
+        (C_1, X_h1, C_2, X_h2, ...), the order of HHO.m's comparisons F(C) < F(X)."""
+        B = np.empty((2 * C.shape[0], C.shape[1]))
+        B[0::2] = C
+        B[1::2] = self.X[hawks]
+        return B
+
+    def _own_costs(self, X: np.ndarray, f: np.ndarray, hawks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Split a batch of :meth:`_with_own_costs`: the hawks take the costs just returned for
+        their positions (equal to the stored ones, the cost being deterministic); returns the
+        candidates and their costs."""
+        self.f[hawks] = f[1::2]
+        self.info["reevaluations"] = self.info.get("reevaluations", 0) + int(hawks.size)
+        return np.ascontiguousarray(X[0::2]), np.ascontiguousarray(f[0::2])
+
     def ask(self) -> np.ndarray:
         while True:
             if self._stage == "move":
+                if not self._clip_dives:   # the box is applied to the positions at an iteration's start
+                    inside = clip(self.X, self.lb, self.ub)
+                    self.stale |= np.any(inside != self.X, axis=1)
+                    self.X[:] = inside
+                if self._reference:        # HHO.m scores every hawk at an iteration's start
+                    self._repeats = int(self.n - np.count_nonzero(self.stale))
+                    self.stale[:] = True
                 self._rows = np.flatnonzero(self.stale)
                 if self._rows.size:
                     return self.X[self._rows]
                 self._move()             # every hawk's cost is known: next iteration
             elif self._stage == "dive_y":
-                return self._Y
+                return self._with_own_costs(self._Y, self._dive) if self._reference else self._Y
             else:                         # "dive_z"
-                return self._Z
+                return self._with_own_costs(self._Z, self._dive) if self._reference else self._Z
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         if self._stage == "move":
+            if self._reference:
+                self.info["reevaluations"] = self.info.get("reevaluations", 0) + self._repeats
             self.f[self._rows] = f
             self.stale[self._rows] = False
             self._move()
         elif self._stage == "dive_y":
+            if self._reference:
+                X, f = self._own_costs(X, f, self._dive)
             failed, Y = _keep_better(self.X, self.f, self._dive, X, f)
             if failed.size:              # Eq. (8): Levy dive from Y for the hawks whose Y failed
                 self._dive = failed
                 S = self.rng.random(Y.shape)
                 LF = levy_flight(self.rng, Y.shape, self.settings["levy_beta"], self.settings["levy_scale"])
-                self._Z = clip(Y + S * LF, self.lb, self.ub)
+                self._Z = clip(Y + S * LF, self.lb, self.ub) if self._clip_dives else Y + S * LF
                 self._stage = "dive_z"
             else:
                 self._stage = "move"
         else:
+            if self._reference:
+                X, f = self._own_costs(X, f, self._dive)
             _keep_better(self.X, self.f, self._dive, X, f)
             self._stage = "move"
 
