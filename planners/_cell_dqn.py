@@ -39,7 +39,7 @@ BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
 _ZERO2, _ONE2 = np.zeros(2), np.ones(2)   # the (unused) input scaling of the cell input
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _forward(E, b1, W2T, b2, W3T, b3, row, h1, h2, q):  # pragma: no cover - compiled
     """One cell's forward pass; ``W2T``, ``W3T`` are the transposed (input-major) weights
     (:func:`planners.qlearning.dense_skip`)."""
@@ -86,22 +86,104 @@ def _sparse_adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
         p[i] -= step_size * m[i] / (math.sqrt(v[i]) + EPS)
 
 
-@numba.njit(cache=True, inline="always")
-def _layer_grad(d, x, W, gW, gb, dx):  # pragma: no cover - compiled
-    """Back through a dense layer y = W x + b with output gradient d: gb += d, gW += d x^T and
-    dx = W^T d. Every sum adds its terms in output order, as the row-major loops did, with the
-    inner loops over independent entries; zero entries of d are skipped (their +-0 products leave
-    the sums, all started at +0, unchanged)."""
-    for j in range(dx.size):
-        dx[j] = 0.0
-    for k in range(d.size):
-        g = d[k]
-        gb[k] += g
-        if g != 0.0:
-            for j in range(x.size):
-                gW[k, j] += g * x[j]
-            for j in range(x.size):
-                dx[j] += W[k, j] * g
+@numba.njit(cache=True)
+def _distinct(rows):  # pragma: no cover - compiled
+    """The distinct values of ``rows`` in order of first appearance, each entry's index into
+    them, and their number (open addressing on a table of at least twice the batch size)."""
+    B = rows.size
+    size = 16
+    while size < 2 * B:
+        size *= 2
+    table = np.full(size, -1, np.int64)       # index into uniq, or -1
+    uniq = np.empty(B, np.int64)
+    slot = np.empty(B, np.int64)
+    nu = 0
+    for i in range(B):
+        v = rows[i]
+        h = (v * 0x9E3779B1) & (size - 1)
+        while True:
+            t = table[h]
+            if t < 0:
+                table[h] = nu
+                uniq[nu] = v
+                slot[i] = nu
+                nu += 1
+                break
+            if uniq[t] == v:
+                slot[i] = t
+                break
+            h = (h + 1) & (size - 1)
+    return uniq, slot, nu
+
+
+@numba.njit(cache=True)
+def _dense_rows(WT, b, X, out):  # pragma: no cover - compiled
+    """out[u] = b + W X[u] for every row u, W given as its transpose WT: each output adds its
+    nonzero inputs in index order, as :func:`planners.qlearning.dense_skip` does row by row (the
+    same bits); the loop over the rows is inside the one over the inputs, so the updates of one
+    row's sums are interleaved with the other rows' instead of waiting on each other."""
+    for u in range(X.shape[0]):
+        for j in range(b.size):
+            out[u, j] = float(b[j])
+    for i in range(X.shape[1]):
+        for u in range(X.shape[0]):
+            xi = X[u, i]
+            if xi != 0.0:
+                for j in range(b.size):
+                    out[u, j] += xi * WT[i, j]
+
+
+@numba.njit(cache=True)
+def _forward_rows(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
+    """The activations h1, h2 and the outputs q of the table rows ``rows`` (the batch's distinct
+    cells), the same bits as :func:`_forward` row by row, and the transposed weights W2T, W3T."""
+    n = rows.size
+    h1 = np.empty((n, b1.size))
+    h2 = np.empty((n, b2.size))
+    q = np.empty((n, b3.size))
+    W2T = np.ascontiguousarray(W2.T)
+    W3T = np.ascontiguousarray(W3.T)
+    for u in range(n):
+        for j in range(b1.size):
+            v = E[rows[u], j] + b1[j]
+            h1[u, j] = v if v > 0.0 else 0.0
+    _dense_rows(W2T, b2, h1, h2)
+    for u in range(n):
+        relu(h2[u])
+    _dense_rows(W3T, b3, h2, q)
+    return h1, h2, q, W2T, W3T
+
+
+@numba.njit(cache=True)
+def _weight_grads(D, X, slot, gW, gb):  # pragma: no cover - compiled
+    """Back through a dense layer y = W x + b, the weights' part: gb += D[i] and
+    gW += D[i] X[slot[i]]^T over the batch entries i in order (D the output gradients, X the
+    layer's inputs by distinct row), each sum started at +0 and zero entries of D skipped (their
+    +-0 products would leave the sums unchanged)."""
+    for i in range(D.shape[0]):
+        x = X[slot[i]]
+        for k in range(D.shape[1]):
+            g = D[i, k]
+            gb[k] += g
+            if g != 0.0:
+                for j in range(x.size):
+                    gW[k, j] += g * x[j]
+
+
+@numba.njit(cache=True)
+def _input_grads(D, W, DX):  # pragma: no cover - compiled
+    """Back through a dense layer, the inputs' part: DX[i] = W^T D[i] for every batch entry i,
+    each sum over the outputs k in order, started at +0, zero entries skipped; the loop over the
+    entries is inside the one over k, so that one entry's sums do not wait on each other."""
+    for i in range(DX.shape[0]):
+        for j in range(DX.shape[1]):
+            DX[i, j] = 0.0
+    for k in range(D.shape[1]):
+        for i in range(D.shape[0]):
+            g = D[i, k]
+            if g != 0.0:
+                for j in range(DX.shape[1]):
+                    DX[i, j] += W[k, j] * g
 
 
 @numba.njit(cache=True, inline="always")
@@ -121,24 +203,26 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     TE, Tb1, TW2, Tb2, TW3, Tb3 = T
     B = rows.size
     H1, H2, A = b1.size, b2.size, b3.size
-    h1 = np.empty((B, H1))
-    h2 = np.empty((B, H2))
-    q = np.empty((B, A))
+    # the batch's distinct rows in order of first appearance (a replay batch repeats cells):
+    # one forward pass and one sparse Adam update each
+    uniq, slot, nu = _distinct(rows)
+    h1, h2, q, W2T, W3T = _forward_rows(E, b1, W2, b2, W3, b3, uniq[:nu])
     t1 = np.empty(H1)
     t2 = np.empty(H2)
     tq = np.empty(A)
     y = np.empty(B)
-    W2T = np.ascontiguousarray(W2.T)
-    W3T = np.ascontiguousarray(W3.T)
-    TW2T = np.ascontiguousarray(TW2.T)
-    TW3T = np.ascontiguousarray(TW3.T)
+    TW2T, TW3T = W2T, W3T
+    have_t = False
     for i in range(B):
-        _forward(E, b1, W2T, b2, W3T, b3, rows[i], h1[i], h2[i], q[i])
         if G[i] == G[i]:
             y[i] = G[i] / scale
         else:
             fut = 0.0
             if not done[i]:
+                if not have_t:     # the target's transposes, once per step and only when needed
+                    have_t = True
+                    TW2T = np.ascontiguousarray(TW2.T)
+                    TW3T = np.ascontiguousarray(TW3.T)
                 _forward(TE, Tb1, TW2T, Tb2, TW3T, Tb3, rows2[i], t1, t2, tq)
                 fut = tq[0]
                 for k in range(1, A):
@@ -149,12 +233,13 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     dq = np.zeros((B, A))
     loss = 0.0
     for i in range(B):
-        e = q[i, a[i]] - y[i]
+        u = slot[i]
+        e = q[u, a[i]] - y[i]
         loss += e * e
         dq[i, a[i]] = 2.0 * e / B
         for k in range(A):
             if untried[i, k] and k != a[i]:
-                e2 = q[i, k] - q0s
+                e2 = q[u, k] - q0s
                 loss += e2 * e2
                 dq[i, k] = 2.0 * e2 / B
     loss /= B
@@ -164,28 +249,22 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     gW2 = np.zeros((H2, H1))
     gb2 = np.zeros(H2)
     gb1 = np.zeros(H1)
-    # the batch's distinct rows of E and their gradients
-    order = np.argsort(rows, kind="mergesort")
-    uniq = np.empty(B, np.int64)
-    slot = np.empty(B, np.int64)
-    nu = 0
-    for jj in range(B):
-        i = order[jj]
-        if nu == 0 or uniq[nu - 1] != rows[i]:
-            uniq[nu] = rows[i]
-            nu += 1
-        slot[i] = nu - 1
     gE = np.zeros((nu, H1))
-    dh2 = np.empty(H2)
-    dh1 = np.empty(H1)
+    dh2 = np.empty((B, H2))
+    dh1 = np.empty((B, H1))
+    # every gradient sum takes its terms in the order of a backward pass entry by entry (the
+    # earlier form of this kernel: the same bits), in loops ordered for independent updates
+    _weight_grads(dq, h2, slot, gW3, gb3)
+    _input_grads(dq, W3, dh2)
     for i in range(B):
-        _layer_grad(dq[i], h2[i], W3, gW3, gb3, dh2)
-        relu_mask(dh2, h2[i])
-        _layer_grad(dh2, h1[i], W2, gW2, gb2, dh1)
-        relu_mask(dh1, h1[i])
+        relu_mask(dh2[i], h2[slot[i]])
+    _weight_grads(dh2, h1, slot, gW2, gb2)
+    _input_grads(dh2, W2, dh1)
+    for i in range(B):
+        relu_mask(dh1[i], h1[slot[i]])
         for l in range(H1):
-            gb1[l] += dh1[l]
-            gE[slot[i], l] += dh1[l]
+            gb1[l] += dh1[i, l]
+            gE[slot[i], l] += dh1[i, l]
     bc1 = 1.0 - BETA1 ** step
     bc2 = 1.0 - BETA2 ** step
     mE, mb1, mW2, mb2, mW3, mb3 = M

@@ -294,3 +294,111 @@ def test_collision_free_test_by_cost_equals_length(map_id):
     assert np.array_equal(L, length)
     assert np.array_equal(cost == L, viol == 0.0)
     assert (viol == 0.0).any() or map_id != "M1"
+
+
+def _per_entry_step(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, scale, lr, step):
+    """A plain-Python training step of the cell network, entry by entry: every sum in the order of
+    a row-by-row forward pass and a per-entry backward pass (zero terms skipped), then Adam and
+    SparseAdam as torch writes them. Python floats are IEEE doubles, so this fixes the bits."""
+    import math
+    E, b1, W2, b2, W3, b3 = P
+    B, H1, H2, A = len(rows), len(b1), len(b2), len(b3)
+
+    def dense(W, b, x):
+        out = [float(v) for v in b]
+        for i, xi in enumerate(x):
+            if xi != 0.0:
+                for j in range(len(out)):
+                    out[j] += xi * W[j][i]
+        return out
+
+    def relu(v):
+        return [x if x > 0.0 else 0.0 for x in v]
+
+    def forward(net, row):
+        h1 = relu([net[0][row][j] + net[1][j] for j in range(H1)])
+        h2 = relu(dense(net[2], net[3], h1))
+        return h1, h2, dense(net[4], net[5], h2)
+    acts = [forward(P, int(rows[i])) for i in range(B)]
+    loss, dq = 0.0, [[0.0] * A for _ in range(B)]
+    for i in range(B):
+        if G[i] == G[i]:
+            y = G[i] / scale
+        else:
+            y = r[i] / scale + gamma * (0.0 if done[i] else max(forward(T, int(rows2[i]))[2]))
+        e = acts[i][2][a[i]] - y
+        loss += e * e
+        dq[i][a[i]] = 2.0 * e / B
+        for k in range(A):
+            if untried[i, k] and k != a[i]:
+                e2 = acts[i][2][k] - q0s
+                loss += e2 * e2
+                dq[i][k] = 2.0 * e2 / B
+    loss /= B
+    gW3, gb3 = [[0.0] * H2 for _ in range(A)], [0.0] * A
+    gW2, gb2 = [[0.0] * H1 for _ in range(H2)], [0.0] * H2
+    gb1, gE = [0.0] * H1, {}
+
+    def back(d, x, W, gW, gb):
+        dx = [0.0] * len(x)
+        for k, g in enumerate(d):
+            gb[k] += g
+            if g != 0.0:
+                for j in range(len(x)):
+                    gW[k][j] += g * x[j]
+                for j in range(len(x)):
+                    dx[j] += W[k][j] * g
+        return dx
+    for i in range(B):
+        h1, h2, _ = acts[i]
+        dh2 = [v if h2[j] > 0.0 else 0.0 for j, v in enumerate(back(dq[i], h2, W3, gW3, gb3))]
+        dh1 = [v if h1[j] > 0.0 else 0.0 for j, v in enumerate(back(dh2, h1, W2, gW2, gb2))]
+        ge = gE.setdefault(int(rows[i]), [0.0] * H1)
+        for j in range(H1):
+            gb1[j] += dh1[j]
+            ge[j] += dh1[j]
+    bc1, bc2 = 1.0 - 0.9 ** step, 1.0 - 0.999 ** step
+    out = [p.copy() for p in P]
+    for n, grad in ((1, gb1), (2, gW2), (3, gb2), (4, gW3), (5, gb3)):
+        p, m, v, g = out[n].reshape(-1), M[n].copy().reshape(-1), V[n].copy().reshape(-1), np.ravel(grad)
+        for t in range(p.size):
+            m[t] = 0.9 * m[t] + (1.0 - 0.9) * g[t]
+            v[t] = 0.999 * v[t] + (1.0 - 0.999) * g[t] * g[t]
+            p[t] -= (lr / bc1) * m[t] / (math.sqrt(v[t]) / math.sqrt(bc2) + 1e-8)
+    step_size = lr * math.sqrt(bc2) / bc1
+    for row, g in gE.items():
+        p, m, v = out[0][row], M[0][row].copy(), V[0][row].copy()
+        for j in range(H1):
+            m[j] = m[j] + (g[j] - m[j]) * (1.0 - 0.9)
+            v[j] = v[j] + (g[j] * g[j] - v[j]) * (1.0 - 0.999)
+            p[j] -= step_size * m[j] / (math.sqrt(v[j]) + 1e-8)
+    return loss, out
+
+
+def test_cell_network_training_step_is_the_per_entry_pass_bit_for_bit():
+    """The compiled step (distinct rows forwarded once, batch-major loops) gives exactly the bits of
+    the plain per-entry pass: repeated cells, inactive ReLU units, zero gradients, known and
+    unknown returns, warm Adam moments."""
+    from planners._cell_dqn import train_kernel
+    rng = np.random.default_rng(11)
+    nc, h1, h2, na, B = 40, 7, 6, 8, 24
+    P = [rng.standard_normal((nc, h1)), rng.standard_normal(h1) * 0.3, rng.standard_normal((h2, h1)) * 0.5,
+         rng.standard_normal(h2) * 0.3, rng.standard_normal((na, h2)) * 0.5, rng.standard_normal(na) * 0.1]
+    Tn = [p + 0.01 * rng.standard_normal(p.shape) for p in P]
+    M = [0.01 * rng.standard_normal(p.shape) for p in P]
+    V = [0.001 * rng.random(p.shape) for p in P]
+    rows = rng.integers(0, 9, B)                       # few cells: many repeats
+    a = rng.integers(0, na, B)
+    r = rng.standard_normal(B)
+    rows2 = rng.integers(0, nc, B)
+    done = rng.random(B) < 0.2
+    G = np.where(rng.random(B) < 0.5, rng.standard_normal(B) * 5, np.nan)
+    untried = rng.random((B, na)) < 0.4
+    args = (rows, a, r, rows2, done, G, untried, -1.0, 0.9, 10.0, 0.01, 7)
+    want_loss, want = _per_entry_step(P, Tn, M, V, *args)
+    mine = [p.copy() for p in P]
+    got = train_kernel(tuple(mine), tuple(Tn), tuple(m.copy() for m in M), tuple(v.copy() for v in V), *args)
+    assert got == want_loss
+    for m_, w_ in zip(mine, want):
+        assert np.array_equal(m_, w_)
+    assert (P[0][rows] + P[1] <= 0.0).any()            # the batch has inactive first-layer units
