@@ -36,6 +36,7 @@ from .qlearning import dense_skip, greedy_rollout_net, relu
 __all__ = ["CellDQN", "train_kernel", "forward_cells"]
 
 BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
+BLOCK = 32     # batch entries per block of the backward pass
 _ZERO2, _ONE2 = np.zeros(2), np.ones(2)   # the (unused) input scaling of the cell input
 
 
@@ -202,6 +203,8 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     E, b1, W2, b2, W3, b3 = P
     TE, Tb1, TW2, Tb2, TW3, Tb3 = T
     B = rows.size
+    if B == 0:
+        return 0.0
     H1, H2, A = b1.size, b2.size, b3.size
     # the batch's distinct rows in order of first appearance (a replay batch repeats cells):
     # one forward pass and one sparse Adam update each
@@ -250,21 +253,26 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     gb2 = np.zeros(H2)
     gb1 = np.zeros(H1)
     gE = np.zeros((nu, H1))
-    dh2 = np.empty((B, H2))
-    dh1 = np.empty((B, H1))
     # every gradient sum takes its terms in the order of a backward pass entry by entry (the
-    # earlier form of this kernel: the same bits), in loops ordered for independent updates
-    _weight_grads(dq, h2, slot, gW3, gb3)
-    _input_grads(dq, W3, dh2)
-    for i in range(B):
-        relu_mask(dh2[i], h2[slot[i]])
-    _weight_grads(dh2, h1, slot, gW2, gb2)
-    _input_grads(dh2, W2, dh1)
-    for i in range(B):
-        relu_mask(dh1[i], h1[slot[i]])
-        for l in range(H1):
-            gb1[l] += dh1[i, l]
-            gE[slot[i], l] += dh1[i, l]
+    # earlier form of this kernel: the same bits), in loops ordered for independent updates, over
+    # blocks of BLOCK entries in order (small scratch arrays that stay in the cache)
+    dh2 = np.empty((min(B, BLOCK), H2))
+    dh1 = np.empty((min(B, BLOCK), H1))
+    for i0 in range(0, B, BLOCK):
+        i1 = min(i0 + BLOCK, B)
+        n = i1 - i0
+        d2, d1, sl, dqb = dh2[:n], dh1[:n], slot[i0:i1], dq[i0:i1]
+        _weight_grads(dqb, h2, sl, gW3, gb3)
+        _input_grads(dqb, W3, d2)
+        for i in range(n):
+            relu_mask(d2[i], h2[sl[i]])
+        _weight_grads(d2, h1, sl, gW2, gb2)
+        _input_grads(d2, W2, d1)
+        for i in range(n):
+            relu_mask(d1[i], h1[sl[i]])
+            for l in range(H1):
+                gb1[l] += d1[i, l]
+                gE[sl[i], l] += d1[i, l]
     bc1 = 1.0 - BETA1 ** step
     bc2 = 1.0 - BETA2 ** step
     mE, mb1, mW2, mb2, mW3, mb3 = M
