@@ -121,6 +121,14 @@ class Problem:
 
     def _record(self, X: np.ndarray, f: np.ndarray) -> None:
         n = f.size
+        if n == 1:      # one candidate (an RL path, a local-search step): np.minimum's value, directly
+            v, b = float(f[0]), self.best_cost
+            self._best_at[self.fes] = b if b <= v else v     # a NaN cost stays NaN, as np.minimum
+            if v < b:
+                self.best_cost = v
+                self.best_x = X[0].copy()
+            self.fes += 1
+            return
         run = np.minimum.accumulate(np.concatenate([[self.best_cost], f]))[1:]
         self._best_at[self.fes:self.fes + n] = run
         i = int(np.argmin(f))

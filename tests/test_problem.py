@@ -56,6 +56,32 @@ def test_best_is_strict_improvement():
     assert p.best_x.tolist() == [0.5]
 
 
+def test_one_row_at_a_time_records_what_batches_record():
+    """A single-row evaluation (its own fast path) leaves the same best-so-far trace, best cost and
+    best point as the same rows scored in batches; a NaN cost is recorded as np.minimum records it
+    (NaN in the trace at that evaluation, never the best)."""
+    rng = np.random.default_rng(2)
+    vals = rng.random(40)
+    vals[[7, 8, 20]] = vals[[3, 3, 15]]                 # ties with earlier values
+
+    def cost(X):
+        return vals[X[:, 0].astype(int)]
+    X = np.arange(vals.size, dtype=float)[:, None]
+    one = Problem.from_function(cost, [0], [100], max_fes=vals.size)
+    for x in X:
+        one.evaluate(x[None, :])
+    two = Problem.from_function(cost, [0], [100], max_fes=vals.size)
+    for k in range(0, vals.size, 2):
+        two.evaluate(X[k:k + 2])
+    assert np.array_equal(one.best_so_far(), two.best_so_far())
+    assert one.best_cost == two.best_cost and np.array_equal(one.best_x, two.best_x) and one.fes == two.fes
+    p = Problem.from_function(lambda X: np.where(X[:, 0] > 1, np.nan, X[:, 0]), [0], [3], max_fes=3)
+    for x in ([1.0], [2.0], [0.5]):
+        p.evaluate(np.array([x]))
+    assert np.array_equal(p.best_so_far(), [1.0, np.nan, 0.5], equal_nan=True)
+    assert p.best_cost == 0.5 and p.best_x.tolist() == [0.5]
+
+
 def test_reward_queries_counted_and_optionally_charged():
     m = get_map("M2")
     A, B = np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([[0.5, 0.5], [3.0, 3.0]])
