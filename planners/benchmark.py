@@ -9,8 +9,10 @@ rollout's goal share and the ratio to MODE. With several maps a last block
 sums the wall times over the maps: the targets are QSMODE / MODE <= 2 and
 DQSMODE / MODE <= 3 over all 50 maps. ``--budget-scale 0.05`` gives a quick
 run. Timings on a shared machine are noisy; the ratios are measured within
-one process, one run after another. A short warm-up run compiles the numba
-kernels first.
+one process, one run after another. ``--repeat K`` runs every planner K times
+on each map (the order of the planners rotated between rounds) and takes each
+planner's median wall time on the map, so that one disturbed run moves the
+sums less. A short warm-up run compiles the numba kernels first.
 """
 from __future__ import annotations
 
@@ -81,6 +83,8 @@ def main(argv=None) -> int:
     ap.add_argument("--planners", nargs="*", default=list(PLANNERS), help="MODE comes first in any case")
     ap.add_argument("--budget-scale", type=float, default=1.0)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per planner and map (median wall time; default 1)")
     ap.add_argument("--json", default=None, help="also write the measurements to this file")
     a = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -94,10 +98,18 @@ def main(argv=None) -> int:
     rows = []
     print(f"{'map':5s} {'planner':16s} {'wall s':>8s} {'FEs':>8s} {'cost':>9s} {'scoring':>8s} "
           f"{'reward q.':>9s} {'RL part':>8s} {'goal':>6s} {'ratio':>6s}")
+    if a.repeat < 1:
+        ap.error("--repeat must be at least 1")
     for mid in maps:
+        runs = {p: [] for p in planners}
+        for k in range(a.repeat):      # rotate the order, so no planner always runs first
+            for p in planners[k % len(planners):] + planners[:k % len(planners)]:
+                runs[p].append(timed_run(p, mid, a.seed, a.budget_scale))
         base = None
         for p in planners:
-            r = timed_run(p, mid, a.seed, a.budget_scale)
+            rs = sorted(runs[p], key=lambda r: r["wall"])
+            r = dict(rs[(len(rs) - 1) // 2])           # the median run (the lower one of an even count)
+            r["walls"] = [x["wall"] for x in runs[p]]
             rows.append(r)
             if p == "MODE":
                 base = r["wall"]
@@ -109,7 +121,8 @@ def main(argv=None) -> int:
                   flush=True)
     ok = True
     if len(maps) > 1:
-        print(f"\nsummed over {len(maps)} maps (budget scale {a.budget_scale:g}, seed {a.seed}):")
+        how = f", median of {a.repeat} runs" if a.repeat > 1 else ""
+        print(f"\nsummed over {len(maps)} maps (budget scale {a.budget_scale:g}, seed {a.seed}{how}):")
         total = {p: sum(r["wall"] for r in rows if r["planner"] == p) for p in planners}
         for p in planners:
             tgt = TARGETS.get(p)

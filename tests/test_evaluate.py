@@ -360,3 +360,21 @@ def test_the_command_flushes_its_streams_before_it_exits(tmp_path):
                        text=True)
     assert r.returncode == 2 and r.stdout == ""
     assert re.search(r"bad.json, entry 0, field 'map': unknown map 'M99'", r.stderr)
+
+
+def test_the_rl_benchmark_takes_the_median_of_repeated_runs(tmp_path, capsys):
+    """``bench --suite rl --repeat K``: every planner runs K times per map, its row is its median
+    run (the lower of an even count) and the ratios are against MODE's median on the same map."""
+    import json
+    from planners.benchmark import main as bench_main
+    out = tmp_path / "rl.json"
+    assert bench_main(["--maps", "M1", "M2", "--budget-scale", "0.004", "--repeat", "2",
+                       "--json", str(out)]) == 0
+    rows = json.loads(out.read_text())
+    assert sorted((r["map"], r["planner"]) for r in rows) == sorted(
+        (m, p) for m in ("M1", "M2") for p in ("MODE", "QSMODE", "DQSMODE"))
+    for r in rows:
+        assert len(r["walls"]) == 2 and r["wall"] == min(r["walls"])
+        base = next(b for b in rows if b["map"] == r["map"] and b["planner"] == "MODE")
+        assert r["ratio"] == r["wall"] / base["wall"]
+    assert "median of 2 runs" in capsys.readouterr().out
