@@ -38,12 +38,14 @@ def drive(algo, p, on_tell=None):
 
 @pytest.mark.parametrize("name, setting, standard", [
     ("CMAES", "restart", True), ("CMAES", "rate_dimension", "search"), ("HHO", "schedule", "fes"),
-    ("HHO", "energy_decay", True), ("HHO", "accounting", "distinct"), ("HHO", "clip_dives", True), ("FA", "distance", "normalised"), ("SA", "delta", "relative")])
+    ("HHO", "energy_decay", True), ("HHO", "accounting", "distinct"), ("HHO", "clip_dives", True),
+    ("HHO", "moves", "together"), ("FA", "distance", "normalised"), ("SA", "delta", "relative")])
 def test_standard_form_is_the_default(name, setting, standard):
     assert get_planner(name).defaults[setting] == standard
 
 
-@pytest.mark.parametrize("name, setting", [("HHO", "schedule"), ("HHO", "accounting"), ("FA", "distance"),
+@pytest.mark.parametrize("name, setting", [("HHO", "schedule"), ("HHO", "accounting"), ("HHO", "moves"),
+                                           ("FA", "distance"),
                                            ("SA", "delta"), ("CMAES", "rate_dimension")])
 def test_unknown_reading_is_refused(name, setting):
     from rp2b.planner import SettingsError
@@ -163,6 +165,119 @@ def test_hho_dives_leave_the_box_only_when_unclipped():
                        for stage in ("move", "dive_y", "dive_z")}
             assert not outside["move"]                  # positions are clipped at each iteration's start
             assert (outside["dive_y"] or outside["dive_z"]) == (not clip_dives)
+
+
+def _plain_sequential_iteration(P, F, rabbit, rng, limit, lb, ub, clip_dives, pod_mean_at_start=False):
+    """One iteration of HHO.m's loop in plain numpy: hawk after hawk, X_m and the random hawk
+    from the pod as it is at that moment (or, with ``pod_mean_at_start``, X_m from the pod at
+    the iteration's start), a diving hawk's Y and Z decided before the next hawk moves, the
+    rabbit fixed. The draws are those of the planner: U (9, n) first, then S and the Levy
+    step of each failed Y. Returns the pod, its costs, the dive candidates Y in order and each
+    hawk's candidate computed from X_m ({hawk: candidate})."""
+    from baselines.metaheuristics.hho import levy_flight
+    P, F = P.copy(), F.copy()
+    n, d = P.shape
+    U = rng.random((9, n))
+    mean0 = P.mean(axis=0)
+    used_mean, Ys = {}, []
+    for i in range(n):
+        Xm = mean0 if pod_mean_at_start else P.mean(axis=0)
+        E, J = limit * (2 * U[0, i] - 1), 2 * (1 - U[1, i])
+        q, r, r1, r2, r3, r4 = U[2:8, i]
+        if abs(E) >= 1:
+            if q >= 0.5:
+                Xrand = P[min(int(U[8, i] * n), n - 1)]
+                P[i] = np.clip(Xrand - r1 * np.abs(Xrand - 2 * r2 * P[i]), lb, ub)
+            else:
+                P[i] = np.clip((rabbit - Xm) - r3 * (lb + r4 * (ub - lb)), lb, ub)
+                used_mean[i] = P[i].copy()
+        elif r >= 0.5:
+            P[i] = np.clip((rabbit - P[i]) - E * np.abs(J * rabbit - P[i]) if abs(E) >= 0.5
+                           else rabbit - E * np.abs(rabbit - P[i]), lb, ub)
+        else:
+            y = rabbit - E * np.abs(J * rabbit - (P[i] if abs(E) >= 0.5 else Xm))
+            y = np.clip(y, lb, ub) if clip_dives else y
+            Ys.append(y)
+            if abs(E) < 0.5:
+                used_mean[i] = y
+            if sphere(y[None])[0] < F[i]:
+                P[i], F[i] = y, sphere(y[None])[0]
+                continue
+            z = y + rng.random((1, d)) * levy_flight(rng, (1, d))
+            z = np.clip(z, lb, ub) if clip_dives else z
+            if sphere(z)[0] < F[i]:
+                P[i], F[i] = z[0], sphere(z)[0]
+    return P, F, Ys, used_mean
+
+
+@pytest.mark.parametrize("at_fes, accounting, clip_dives", [
+    (0, "distinct", True), (3000, "distinct", True), (3000, "reference", True), (3000, "distinct", False)])
+def test_hho_sequential_moves_use_the_partly_updated_pod(at_fes, accounting, clip_dives):
+    """moves="sequential": one iteration (the first one, |E| up to 2, or one with |E| < 0.5,
+    where the hard dives of Eq. 12 aim at X_m) equals a plain numpy loop over the hawks with
+    the same random stream; X_m taken from the pod at the iteration's start gives other moves."""
+    import copy
+    algo, p = start("HHO", max_fes=4000, moves="sequential", accounting=accounting, clip_dives=clip_dives)
+    while True:                                     # up to the scores that start an iteration
+        X = algo.ask()
+        if algo._stage == "move" and p.fes >= at_fes:
+            break
+        algo.tell(X, p.evaluate(X))
+    f = p.evaluate(X)
+    F = algo.f.copy()
+    F[algo._rows] = f
+    best = int(np.argmin(F))
+    rabbit = algo.X[best].copy() if F[best] < algo.rabbit_f else algo.rabbit.copy()
+    P0, rng = np.clip(algo.X, p.lb, p.ub), copy.deepcopy(algo.rng)
+    limit = 2.0 * (1.0 - p.fes / p.max_fes)
+    algo.tell(X, f)                                 # draws the iteration's numbers, moves up to a dive
+    assert algo.last_limit == limit
+    sizes, asked_Y = [], []
+    while algo._stage != "move":                    # each dive test is asked alone
+        X = algo.ask()
+        sizes.append(len(X))
+        if algo._stage == "dive_y":
+            asked_Y.append(X[0].copy())
+        assert np.array_equal(algo.rabbit, rabbit)  # the rabbit is updated at the iteration's top only
+        algo.tell(X, p.evaluate(X))
+    assert sizes and set(sizes) == {2 if accounting == "reference" else 1}
+    want_X, want_F, want_Y, used_mean = _plain_sequential_iteration(P0, F, rabbit, copy.deepcopy(rng), limit,
+                                                            p.lb, p.ub, clip_dives)
+    assert np.array_equal(algo.X, want_X)           # the same operations in the same order
+    known = ~algo.stale                             # hawks that dove keep the cost just decided
+    assert np.array_equal(algo.f[known], want_F[known])
+    assert len(asked_Y) == len(want_Y) and all(np.array_equal(a, b) for a, b in zip(asked_Y, want_Y))
+    assert len(used_mean) > 3
+    *_, at_start = _plain_sequential_iteration(P0, F, rabbit, copy.deepcopy(rng), limit, p.lb, p.ub,
+                                               clip_dives, pod_mean_at_start=True)
+    moved = np.any(want_X != P0, axis=1)            # hawks whose position changed this iteration
+    first = next(i for i in sorted(used_mean) if moved[:i].any())
+    gap, scale = np.abs(at_start[first] - used_mean[first]).max(), np.abs(used_mean[first]).max()
+    assert gap > 1e-6 * scale                       # the mean of the partly updated pod differs
+
+
+@pytest.mark.parametrize("accounting", ["distinct", "reference"])
+@pytest.mark.parametrize("max_fes", [1, 29, 31, 1237, 3000])
+def test_hho_sequential_moves_spend_the_budget_exactly(max_fes, accounting):
+    algo, p, batches = _recorded(max_fes, moves="sequential", accounting=accounting)
+    assert p.fes == max_fes == sum(len(f) for _, _, f in batches)
+    if max_fes > 100:
+        assert algo.info["dives"] > 0
+        assert max(len(f) for s, _, f in batches if s != "move") == (2 if accounting == "reference" else 1)
+
+
+def test_hho_sequential_moves_are_repeatable_and_combine_with_the_other_settings():
+    from rp2b.runner import run
+    for settings in ({"moves": "sequential"},
+                     {"moves": "sequential", "accounting": "reference", "schedule": "iterations"},
+                     {"moves": "sequential", "energy_decay": False, "clip_dives": False}):
+        a, b = (run("HHO", "M5", 3, budget_scale=0.05, settings=settings).comparable() for _ in range(2))
+        assert a == b and a["status"] == "ok" and a["fes_used"] == a["budget"]
+        other = run("HHO", "M5", 4, budget_scale=0.05, settings=settings).comparable()
+        assert other["cost"] != a["cost"]
+    together = run("HHO", "M5", 3, budget_scale=0.05).comparable()
+    assert together["cost"] != run("HHO", "M5", 3, budget_scale=0.05,
+                                   settings={"moves": "sequential"}).comparable()["cost"]
 
 
 # ---------------------------------------------------------------------- FA

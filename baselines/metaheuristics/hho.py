@@ -23,17 +23,34 @@ E in [-2, 2] with |E| <= 2 (1 - t/T), and moves by one of six rules
 
 LF (Eq. 9) is 0.01 u sigma / |v|^(1/beta), u, v ~ N(0, 1), beta = 1.5.
 All scalar random numbers are drawn per hawk, as in the authors' reference
-code. All hawks move together: one iteration scores
-the moved hawks, then the dive candidates Y, then the Levy candidates Z of
-the hawks whose Y failed, so each iteration is up to three batches. A hawk
+code. All hawks move together (``moves="together"``, the default): every
+hawk moves from the pod as it was at the iteration's start (X_m and the
+random hawk included); one iteration scores the moved hawks, then the dive
+candidates Y, then the Levy candidates Z of the hawks whose Y failed, so
+each iteration is up to three batches. A hawk
 whose position did not change is not re-scored (the cost is deterministic).
 The per-hawk rules run in one compiled kernel over the pod (:func:`_hho_moves`,
-with the pod's mean summed in numpy's order and the moved hawks applied in
-the same pass), and the greedy dive replacements are a kernel too; the random
+one :func:`_hawk_move` per hawk, with the pod's mean summed in numpy's order
+and the moved hawks applied in the same pass), and the greedy dive
+replacements are a kernel too; the random
 draws and the Levy steps of Eq. (9) stay numpy's calls, and the kernels
 perform the same floating-point operations in the same order as the array
 expressions they stand for, so seeded runs give the same numbers as a plain
 numpy formulation.
+
+``moves="sequential"`` moves the hawks one after another in the order of the
+authors' reference code (HHO.m): hawk i takes X_m and the random hawk from
+the pod as it is when its turn comes (hawks 0 .. i-1 already moved this
+iteration), and a diving hawk's Y (then, if Y failed, its Z) is asked alone,
+scored and decided before hawk i+1 moves, so a dive test is a batch of one
+row (two with ``accounting="reference"``). The rabbit is still updated only
+at an iteration's start, when the moved hawks are scored. The iteration's
+uniforms U are drawn at its start as in the default; the Levy step of a
+failed Y is drawn when that hawk's Z is made. The hawks between two dives
+move in one compiled call (:func:`_hho_advance`, X_m recomputed for every
+hawk). The moved hawks are clipped at once, as in the default (HHO.m clips
+them at the next iteration's start, so its later hawks see the unclipped
+positions in X_m and as the random hawk).
 t / T = FEs used / MaxFEs when the energies are drawn (``schedule="fes"``,
 the default). All candidates, including Y and Z, are clipped to the box.
 
@@ -60,7 +77,8 @@ coordinates), and applies the box to the positions at the start of the next
 iteration only; a hawk moved by clipping is scored again. The run's result
 is still the problem's best over every scored row, which may then lie
 outside the box. The defaults (``"distinct"``, ``True``) are the forms
-described above.
+described above. Every setting combines with ``moves="sequential"`` with
+the same meaning.
 """
 from __future__ import annotations
 
@@ -89,55 +107,85 @@ def levy_flight(rng: np.random.Generator, shape, beta: float = 1.5, scale: float
 
 
 @njit(cache=True)
+def _hawk_move(X, i, Xr, Xm, U, limit, lb, ub, clip_dives, out):
+    """The move of hawk ``i`` from the pod X with the pod's mean Xm, given its uniforms
+    U[:, i] (E0, J, q, r, r1, r2, r3, r4, the random hawk), written to ``out``: the clipped new
+    position, or for a diving hawk its candidate Y (clipped only if ``clip_dives``).
+    Returns (E, dive)."""
+    n, d = X.shape
+    e = limit * (2.0 * U[0, i] - 1.0)                      # Eq. (3), E0 ~ U(-1, 1)
+    J = 2.0 * (1.0 - U[1, i])                              # jump strength
+    ae = abs(e)
+    dive = False
+    if ae >= 1.0:                                          # exploration, Eq. (1)
+        if U[2, i] >= 0.5:
+            k = min(int(U[8, i] * n), n - 1)
+            r1, r2 = U[4, i], U[5, i]
+            for j in range(d):
+                out[j] = X[k, j] - r1 * abs(X[k, j] - 2.0 * r2 * X[i, j])
+        else:
+            r3, r4 = U[6, i], U[7, i]
+            for j in range(d):
+                out[j] = (Xr[j] - Xm[j]) - r3 * (lb[j] + r4 * (ub[j] - lb[j]))
+    elif U[3, i] >= 0.5:
+        if ae >= 0.5:                                      # soft besiege, Eq. (4)
+            for j in range(d):
+                out[j] = (Xr[j] - X[i, j]) - e * abs(J * Xr[j] - X[i, j])
+        else:                                              # hard besiege, Eq. (6)
+            for j in range(d):
+                out[j] = Xr[j] - e * abs(Xr[j] - X[i, j])
+    else:                                                  # rapid dives: candidate Y
+        dive = True
+        if ae >= 0.5:                                      # Eq. (7)
+            for j in range(d):
+                out[j] = Xr[j] - e * abs(J * Xr[j] - X[i, j])
+        else:                                              # Eq. (12)
+            for j in range(d):
+                out[j] = Xr[j] - e * abs(J * Xr[j] - Xm[j])
+        if not clip_dives:
+            return e, dive
+    for j in range(d):
+        v = out[j]
+        if not v >= lb[j]:          # also catches NaN
+            v = lb[j]
+        elif v > ub[j]:
+            v = ub[j]
+        out[j] = v
+    return e, dive
+
+
+@njit(cache=True)
 def _hho_moves(X, Xr, Xm, U, limit, lb, ub, clip_dives=True):
-    """One HHO move for every hawk, given the per-hawk uniforms U (9, n):
-    E0, J, q, r, r1, r2, r3, r4 and the random hawk. Returns the clipped new
-    positions (for dive hawks: their candidate Y, clipped only if ``clip_dives``),
+    """One HHO move for every hawk from the same pod X (:func:`_hawk_move`), given the
+    per-hawk uniforms U (9, n): E0, J, q, r, r1, r2, r3, r4 and the random hawk. Returns the
+    clipped new positions (for dive hawks: their candidate Y, clipped only if ``clip_dives``),
     the dive mask and E."""
     n, d = X.shape
     new = np.empty_like(X)
     dive = np.zeros(n, dtype=np.bool_)
     E = np.empty(n)
     for i in range(n):
-        e = limit * (2.0 * U[0, i] - 1.0)                  # Eq. (3), E0 ~ U(-1, 1)
-        E[i] = e
-        J = 2.0 * (1.0 - U[1, i])                          # jump strength
-        ae = abs(e)
-        if ae >= 1.0:                                      # exploration, Eq. (1)
-            if U[2, i] >= 0.5:
-                k = min(int(U[8, i] * n), n - 1)
-                r1, r2 = U[4, i], U[5, i]
-                for j in range(d):
-                    new[i, j] = X[k, j] - r1 * abs(X[k, j] - 2.0 * r2 * X[i, j])
-            else:
-                r3, r4 = U[6, i], U[7, i]
-                for j in range(d):
-                    new[i, j] = (Xr[j] - Xm[j]) - r3 * (lb[j] + r4 * (ub[j] - lb[j]))
-        elif U[3, i] >= 0.5:
-            if ae >= 0.5:                                  # soft besiege, Eq. (4)
-                for j in range(d):
-                    new[i, j] = (Xr[j] - X[i, j]) - e * abs(J * Xr[j] - X[i, j])
-            else:                                          # hard besiege, Eq. (6)
-                for j in range(d):
-                    new[i, j] = Xr[j] - e * abs(Xr[j] - X[i, j])
-        else:                                              # rapid dives: candidate Y
-            dive[i] = True
-            if ae >= 0.5:                                  # Eq. (7)
-                for j in range(d):
-                    new[i, j] = Xr[j] - e * abs(J * Xr[j] - X[i, j])
-            else:                                          # Eq. (12)
-                for j in range(d):
-                    new[i, j] = Xr[j] - e * abs(J * Xr[j] - Xm[j])
-            if not clip_dives:
-                continue
-        for j in range(d):
-            v = new[i, j]
-            if not v >= lb[j]:      # also catches NaN
-                v = lb[j]
-            elif v > ub[j]:
-                v = ub[j]
-            new[i, j] = v
+        E[i], dive[i] = _hawk_move(X, i, Xr, Xm, U, limit, lb, ub, clip_dives, new[i])
     return new, dive, E
+
+
+@njit(cache=True)
+def _hho_advance(X, stale, Xr, U, E, limit, lb, ub, clip_dives, start, y):
+    """Sequential moves (HHO.m's order): hawks ``start``, ``start + 1``, ... move one after
+    another, each from the pod as it is at that moment (X_m = X.mean(axis=0) in numpy's
+    summation order, recomputed for every hawk, and the random hawk read from the current X),
+    and each hawk that does not dive takes its new position in X at once (and becomes stale).
+    Stops at the first diving hawk: returns its index, with its candidate Y in ``y``, or n
+    when every hawk has moved. E[i] receives each hawk's escaping energy."""
+    n = X.shape[0]
+    for i in range(start, n):
+        e, dive = _hawk_move(X, i, Xr, column_mean(X), U, limit, lb, ub, clip_dives, y)
+        E[i] = e
+        if dive:
+            return i
+        X[i, :] = y
+        stale[i] = True
+    return n
 
 
 @njit(cache=True)
@@ -213,8 +261,11 @@ class HHO(AskTellPlanner):
         "accounting": "distinct",  # "reference": also charge the re-evaluations of HHO.m (every hawk
                                    # each iteration, the hawk's own cost in every dive comparison)
         "clip_dives": True,  # False: the dive candidates Y, Z are scored unclipped (box applied next iteration)
+        "moves": "together",  # "sequential": hawk after hawk within an iteration, each from the pod as it
+                              # is then and a diving hawk decided before the next moves (HHO.m's order)
     }
-    choices = {"schedule": ("fes", "iterations"), "accounting": ("distinct", "reference")}
+    choices = {"schedule": ("fes", "iterations"), "accounting": ("distinct", "reference"),
+               "moves": ("together", "sequential")}
 
     def setup(self, problem: Problem, rng: np.random.Generator) -> None:
         if self.settings["pop_size"] < 1:
@@ -234,6 +285,7 @@ class HHO(AskTellPlanner):
         self.last_limit: float | None = None
         self._reference = self.settings["accounting"] == "reference"
         self._clip_dives = bool(self.settings["clip_dives"])
+        self._sequential = self.settings["moves"] == "sequential"
 
     # ------------------------------------------------------------ one iteration
     def _update_rabbit(self) -> None:
@@ -242,7 +294,9 @@ class HHO(AskTellPlanner):
             self.rabbit_f, self.rabbit = float(self.f[i]), self.X[i].copy()
 
     def _move(self) -> None:
-        """Draw energies and move every hawk (Eqs. 1-12); prepares the dive candidates Y."""
+        """Start an iteration: update the rabbit, draw the energies and move every hawk
+        (Eqs. 1-12), or with ``moves="sequential"`` the hawks up to the first diving one;
+        prepares the dive candidates Y."""
         self._update_rabbit()
         p, s, n = self.problem, self.settings, self.n
         if not s["energy_decay"]:
@@ -252,6 +306,12 @@ class HHO(AskTellPlanner):
         else:
             limit = s["energy"] * max(0.0, 1.0 - p.fes / p.max_fes)
         U = self.rng.random((9, n))        # E0, J, q, r, r1, r2, r3, r4, random hawk
+        if self._sequential:
+            self._U, self._next, self._y = U, 0, np.empty(p.dim)
+            self.last_energy, self.last_limit = np.full(n, np.nan), limit
+            self._generation += 1
+            self._advance()
+            return
         if self._clip_dives:
             E, self._dive, self._Y = _hho_step(self.X, self.stale, self.rabbit, U, limit, self.lb, self.ub)
         else:
@@ -261,6 +321,26 @@ class HHO(AskTellPlanner):
         self._stage = "dive_y" if self._dive.size else "move"
         self._generation += 1
         self.info["dives"] = self.info.get("dives", 0) + int(self._dive.size)
+
+    def _advance(self) -> None:
+        """moves="sequential": move the hawks from ``self._next`` on, one after another, up to
+        the next diving hawk, whose candidate Y is then asked alone (stage "dive_y"); when
+        every hawk has moved, the next iteration starts with the scores of the moved hawks."""
+        i = _hho_advance(self.X, self.stale, self.rabbit, self._U, self.last_energy, self.last_limit,
+                         self.lb, self.ub, self._clip_dives, self._next, self._y)
+        if i == self.n:
+            self._stage = "move"
+            return
+        self._next = i + 1
+        self._dive, self._Y = np.array([i]), self._y[None, :].copy()
+        self._stage = "dive_y"
+        self.info["dives"] = self.info.get("dives", 0) + 1
+
+    def _dives_done(self) -> None:
+        if self._sequential:
+            self._advance()
+        else:
+            self._stage = "move"
 
     def _with_own_costs(self, C: np.ndarray, hawks: np.ndarray) -> np.ndarray:
         """accounting="reference": each candidate row followed by its hawk's current position,
@@ -315,17 +395,17 @@ class HHO(AskTellPlanner):
                 self._Z = clip(Y + S * LF, self.lb, self.ub) if self._clip_dives else Y + S * LF
                 self._stage = "dive_z"
             else:
-                self._stage = "move"
+                self._dives_done()
         else:
             if self._reference:
                 X, f = self._own_costs(X, f, self._dive)
             _keep_better(self.X, self.f, self._dive, X, f)
-            self._stage = "move"
+            self._dives_done()
 
     def solve(self, problem: Problem, rng: np.random.Generator) -> None:
         self._generation = 0
         try:
             super().solve(problem, rng)
-        finally:  # one iteration = the moves of all hawks (one to three batches)
+        finally:  # one iteration = the moves of all hawks (one to three batches; sequential: one per dive test)
             self.info["batches"] = self.iterations
             self.iterations = self._generation
