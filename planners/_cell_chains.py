@@ -23,7 +23,6 @@ move wherever a chain has moved.
 """
 from __future__ import annotations
 
-
 import numba
 import numpy as np
 

@@ -171,6 +171,19 @@ def test_pessimistic_start():
     assert get_planner("QSMODE-literal")()._q0() == 0.0
 
 
+def _random_batch(rng, n_rows, nc, na, B):
+    """A replay batch for the cell network's training step: cells in [0, n_rows), actions, rewards,
+    next cells, done flags (20 %), known returns (half, else NaN) and untried actions (40 %)."""
+    rows = rng.integers(0, n_rows, B)
+    a = rng.integers(0, na, B)
+    r = rng.standard_normal(B)
+    rows2 = rng.integers(0, nc, B)
+    done = rng.random(B) < 0.2
+    G = np.where(rng.random(B) < 0.5, rng.standard_normal(B) * 5, np.nan)
+    untried = rng.random((B, na)) < 0.4
+    return rows, a, r, rows2, done, G, untried
+
+
 def test_cell_network_training_step_equals_torch():
     """One compiled training step of the cell-input Q-network (forward, loss with untried-action
     targets, gradients, Adam on the dense layers, SparseAdam on the cell table) against torch."""
@@ -181,14 +194,8 @@ def test_cell_network_training_step_equals_torch():
     P = [rng.standard_normal((nc, h1)), rng.standard_normal(h1) * 0.1, rng.standard_normal((h2, h1)) * 0.4,
          rng.standard_normal(h2) * 0.1, rng.standard_normal((na, h2)) * 0.4, rng.standard_normal(na) * 0.1]
     Tn = [p + 0.01 * rng.standard_normal(p.shape) for p in P]
-    rows = rng.integers(0, nc, B)
+    rows, a, r, rows2, done, G, untried = _random_batch(rng, nc, nc, na, B)
     rows[3] = rows[0]                                   # a repeated cell
-    a = rng.integers(0, na, B)
-    r = rng.standard_normal(B)
-    rows2 = rng.integers(0, nc, B)
-    done = rng.random(B) < 0.2
-    G = np.where(rng.random(B) < 0.5, rng.standard_normal(B) * 5, np.nan)
-    untried = rng.random((B, na)) < 0.4
     q0s, gamma, scale, lr = -1.0, 0.9, 10.0, 0.01
     # torch reference, float64
     tp = [torch.tensor(p, requires_grad=True) for p in P]
@@ -387,13 +394,7 @@ def test_cell_network_training_step_is_the_per_entry_pass_bit_for_bit():
     Tn = [p + 0.01 * rng.standard_normal(p.shape) for p in P]
     M = [0.01 * rng.standard_normal(p.shape) for p in P]
     V = [0.001 * rng.random(p.shape) for p in P]
-    rows = rng.integers(0, 9, B)                       # few cells: many repeats
-    a = rng.integers(0, na, B)
-    r = rng.standard_normal(B)
-    rows2 = rng.integers(0, nc, B)
-    done = rng.random(B) < 0.2
-    G = np.where(rng.random(B) < 0.5, rng.standard_normal(B) * 5, np.nan)
-    untried = rng.random((B, na)) < 0.4
+    rows, a, r, rows2, done, G, untried = _random_batch(rng, 9, nc, na, B)   # few cells: many repeats
     args = (rows, a, r, rows2, done, G, untried, -1.0, 0.9, 10.0, 0.01, 7)
     want_loss, want = _per_entry_step(P, Tn, M, V, *args)
     mine = [p.copy() for p in P]
