@@ -273,7 +273,7 @@ class DQNAgent:
         out, n, ok = greedy_rollout_net(*P, self._lo, self._span, w.origin, w.res,
                                         w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
                                         int(c2_max), self.fourier, False, bool(fresh), seen, stamp,
-                                        known, self._q0s)
+                                        known, self._q0s, np.zeros((0, w.n_actions)))
         return w.waypoints_of(out, n, ok, nd)
 
     def table(self) -> np.ndarray:

@@ -198,7 +198,7 @@ def relu(v):  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
-                       max_steps, n_freq, cell_input, fresh, seen, stamp, known, q_untried):  # pragma: no cover
+                       max_steps, n_freq, cell_input, fresh, seen, stamp, known, q_untried, base):  # pragma: no cover
     """Algorithm 3 on a two-hidden-layer ReLU network, evaluated at the visited cells.
 
     Input: with ``cell_input`` the cell itself (one-hot: the first layer is the row
@@ -208,11 +208,13 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
     With ``fresh`` the rollout never re-enters a cell (:func:`greedy_rollout_fresh`);
     otherwise a refused move keeps the state (:func:`greedy_rollout`). ``known`` (ny * nx, n_a),
     if it has rows, marks the actions taken from each cell in training: the others are valued
-    ``q_untried`` (the pessimistic start) instead of the network's output. Same return contract.
+    ``q_untried`` (the pessimistic start) instead of the network's output. ``base`` (ny * nx, n_a),
+    if it has rows, is added to the outputs (the network's baseline). Same return contract.
     """
     na = W3.shape[0]
     nx = blocked.shape[1]
     use_known = known.shape[0] > 0
+    use_base = base.shape[0] > 0
     nh1 = b1.shape[0]
     nh2 = W2.shape[0]
     W2T = np.ascontiguousarray(W2.T).astype(np.float64)   # exact: float32 -> float64
@@ -253,6 +255,9 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
             dense_skip(W2T, b2, h1, h2)
             relu(h2)
             dense_skip(W3T, b3, h2, q)
+            if use_base:
+                for b in range(na):
+                    q[b] += base[row, b]
             if use_known:
                 for b in range(na):
                     if not known[row, b]:

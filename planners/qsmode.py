@@ -260,10 +260,17 @@ class DQSMODE(QSMODE):
         "n_freq": 5,                # target network copied every N_freq training steps
         "learning_rate": 1e-3,      # Adam step size (not given in the paper; MATLAB's default)
         "dqn_steps": 1,             # gradient steps per RL phase (-1: one per transition, the paper)
+        "dqn_baseline": "none",     # cell network: "distance" adds -d(s', goal) / (1 - gamma) to its outputs
+        "dqn_embed_std": 1.0,       # cell network: standard deviation of the table's N(0, s^2) start
+        "dqn_untried": "target",
+        "dqn_memory": "ring",       # cell network: replay memory of every move, or of distinct (cell, action) pairs
+        "dqn_known": "experienced", # cell network: tried actions are those ever taken, or those in the replay memory    # cell network: untried actions trained towards q0 ("target") or only masked
         **DQN_LEARNING,             # network size, input and value scale of the learning configuration
     }
 
-    choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return")}
+    choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return"),
+               "dqn_baseline": ("none", "distance"), "dqn_untried": ("target", "mask"),
+               "dqn_known": ("experienced", "replay"), "dqn_memory": ("ring", "distinct")}
 
     def _make_agent(self, rng: np.random.Generator):
         s = self.settings
@@ -276,7 +283,14 @@ class DQSMODE(QSMODE):
         if s["dqn_input"] == "cell":
             from ._cell_dqn import CellDQN
             return CellDQN(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
-                           s["learning_rate"], hidden or (32, 32), scale, self._q0(), bool(s["dqn_untried_target"]))
+                           s["learning_rate"], hidden or (32, 32), scale, self._q0(), bool(s["dqn_untried_target"]),
+                           baseline=s["dqn_baseline"], untried=s["dqn_untried"],
+                           embed_std=float(s["dqn_embed_std"]), known=s["dqn_known"],
+                           memory_kind=s["dqn_memory"])
+        for k, neutral in (("dqn_baseline", "none"), ("dqn_untried", "target"), ("dqn_embed_std", 1.0),
+                           ("dqn_known", "experienced")):
+            if s[k] != neutral:
+                raise ValueError(f"{k} = {s[k]!r} needs dqn_input = 'cell' (got {s['dqn_input']!r})")
         from ._dqn import DQNAgent
         return DQNAgent(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
                         s["learning_rate"], hidden=hidden, encoding=s["dqn_input"], fourier=int(s["dqn_fourier"]),
