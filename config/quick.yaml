@@ -54,6 +54,10 @@ studies:
       - {name: QSMODE-no_revisit, planner: QSMODE, settings: {rollout_rule: stay}}
       - {name: QSMODE-reward_table, planner: QSMODE, settings: {reward_table: false}}
       - {name: QSMODE+prefix_chains, planner: QSMODE, settings: {chain_paths: all}}
+      # one setting of the learning DQSMODE's network switched back to the first learning configuration
+      - {name: DQSMODE-replay_known, planner: DQSMODE, settings: {dqn_known: experienced}}
+      - {name: DQSMODE-held_chains, planner: DQSMODE, settings: {dqn_chain_store: once}}
+      - {name: DQSMODE-paper_memory, planner: DQSMODE, settings: {replay_memory: 20000, batch_size: 128}}
 suites:
   metaheuristics:
     algorithms: [GA, DE, SA, PSO, ABC, CSO, CSOA, FA, BAS, TLBO, GWO, MFO, WOA, HHO, CMAES, IMODEII, QSMODE, DQSMODE]

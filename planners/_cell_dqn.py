@@ -508,6 +508,7 @@ class CellDQN:
         self.V = [np.zeros_like(p) for p in self.P]
         cap = int(memory)
         self.capacity, self.size, self.pos = cap, 0, 0
+        self.written = 0          # entries written since the start (the ring's write counter)
         self.S = np.zeros(cap, np.int64)
         self.A = np.zeros(cap, np.int64)
         self.R = np.zeros(cap)
@@ -549,12 +550,14 @@ class CellDQN:
                                      self._slot_of)
             k = min(int(k), self.capacity)
             n = int(n)
+            self.written += k
             self.pos = int((self.pos + k) % self.capacity)
             self.size = min(self.size + k, self.capacity)
             return n
         n = int(remember_pool(pool, start, count, self.world.nx, bool(returns), self.S, self.A, self.R, self.S2,
                               self.D, self.G, self.experienced, self.pos, self.held, self.size))
         k = min(n, self.capacity)
+        self.written += k
         self.pos = int((self.pos + k) % self.capacity)
         self.size = min(self.size + k, self.capacity)
         return n

@@ -48,11 +48,13 @@ RL_SETTINGS = tuple(RL_LITERAL)
 #: raw Q values as outputs.
 DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value_scale": 1.0,
                "dqn_untried_target": False, "dqn_target": "td", "replay_memory": 1000, "batch_size": 32,
-               "learning_rate": 1e-3}
+               "learning_rate": 1e-3, "dqn_known": "experienced", "dqn_chain_store": "once"}
 #: The network of the learning configuration (chosen from the measurement in docs/study_rl.md).
+#: The tried actions are those the replay memory holds, the population's chains are stored again
+#: when the memory may have overwritten them, and the memory and batch are the paper's n_m and n_b.
 DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 100.0,
-                "dqn_untried_target": True, "dqn_target": "chain_return", "replay_memory": 20000,
-                "batch_size": 128, "learning_rate": 3e-3}
+                "dqn_untried_target": True, "dqn_target": "chain_return", "replay_memory": 1000,
+                "batch_size": 32, "learning_rate": 3e-3, "dqn_known": "replay", "dqn_chain_store": "held"}
 
 
 @register
@@ -262,15 +264,17 @@ class DQSMODE(QSMODE):
         "dqn_steps": 1,             # gradient steps per RL phase (-1: one per transition, the paper)
         "dqn_baseline": "none",     # cell network: "distance" adds -d(s', goal) / (1 - gamma) to its outputs
         "dqn_embed_std": 1.0,       # cell network: standard deviation of the table's N(0, s^2) start
-        "dqn_untried": "target",
+        "dqn_untried": "target",    # cell network: untried actions trained towards q0 ("target") or only masked
         "dqn_memory": "ring",       # cell network: replay memory of every move, or of distinct (cell, action) pairs
-        "dqn_known": "experienced", # cell network: tried actions are those ever taken, or those in the replay memory    # cell network: untried actions trained towards q0 ("target") or only masked
+        "dqn_chain_store": "once",  # cell network: each candidate's chain stored once, or again when overwritten
+        "dqn_known": "experienced",  # cell network: tried actions are those ever taken, or those the memory holds
         **DQN_LEARNING,             # network size, input and value scale of the learning configuration
     }
 
     choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return"),
                "dqn_baseline": ("none", "distance"), "dqn_untried": ("target", "mask"),
-               "dqn_known": ("experienced", "replay"), "dqn_memory": ("ring", "distinct")}
+               "dqn_known": ("experienced", "replay"), "dqn_memory": ("ring", "distinct"),
+               "dqn_chain_store": ("once", "held")}
 
     def _make_agent(self, rng: np.random.Generator):
         s = self.settings
@@ -288,7 +292,7 @@ class DQSMODE(QSMODE):
                            embed_std=float(s["dqn_embed_std"]), known=s["dqn_known"],
                            memory_kind=s["dqn_memory"])
         for k, neutral in (("dqn_baseline", "none"), ("dqn_untried", "target"), ("dqn_embed_std", 1.0),
-                           ("dqn_known", "experienced")):
+                           ("dqn_known", "experienced"), ("dqn_memory", "ring"), ("dqn_chain_store", "once")):
             if s[k] != neutral:
                 raise ValueError(f"{k} = {s[k]!r} needs dqn_input = 'cell' (got {s['dqn_input']!r})")
         from ._dqn import DQNAgent
@@ -312,13 +316,25 @@ class DQSMODE(QSMODE):
         returns = self.settings["dqn_target"] == "chain_return"
         if not hasattr(self, "_stored"):
             self._stored = np.zeros(0, bool)
+            self._stored_at = np.zeros(0, np.int64)
         top = int(ids.max()) + 1
         if top > len(self._stored):
-            grown = np.zeros(max(2 * len(self._stored), top), bool)
+            size = max(2 * len(self._stored), top)
+            grown = np.zeros(size, bool)
             grown[:len(self._stored)] = self._stored
             self._stored = grown
-        new = ids[~self._stored[ids]]
+            at = np.zeros(size, np.int64)
+            at[:len(self._stored_at)] = self._stored_at
+            self._stored_at = at
+        ag = self.agent
+        if self.settings["dqn_chain_store"] == "held":
+            # a chain is stored again once the memory may have overwritten its first entry (it was
+            # stored more than `capacity` writes ago), so the population's chains stay held
+            new = ids[~self._stored[ids] | (ag.written - self._stored_at[ids] > ag.capacity)]
+        else:
+            new = ids[~self._stored[ids]]
         self._stored[new] = True
+        self._stored_at[new] = getattr(ag, "written", 0)
         c = self.chains
         if hasattr(self.agent, "remember_chains"):      # the cell network: straight from the chain pool
             n = self.agent.remember_chains(c.pool, c.start[new], c.count[new], returns)

@@ -196,7 +196,7 @@ def test_warm_start_checks_the_baseline_and_rebuilds_the_held_counts(tmp_path):
         _agent(w, memory=40, known="replay").load(str(f))
 
 
-SETTINGS = [{"dqn_known": "replay"}, {"dqn_memory": "distinct", "dqn_known": "replay"},
+SETTINGS = [{"dqn_known": "replay"}, {"dqn_known": "replay", "dqn_chain_store": "held"}, {"dqn_memory": "distinct", "dqn_known": "replay"},
             {"dqn_untried": "mask"}, {"dqn_baseline": "distance"}, {"dqn_embed_std": 0.01}]
 
 
@@ -208,3 +208,28 @@ def test_each_setting_runs_within_the_exact_budget_and_repeats(settings):
     assert a.fes_used == a.budget
     assert a.cost == b.cost and a.info["rl_goal_iterations"] == b.info["rl_goal_iterations"]
     assert a.info["gradient_steps"] > 0
+
+
+@pytest.mark.parametrize("store", ["once", "held"])
+def test_held_chain_store_keeps_the_population_chains_in_memory(store, monkeypatch):
+    """With ``dqn_chain_store = held`` a chain stored more than `capacity` writes ago is stored
+    again, so once the population has settled its chains stay in the replay memory; with ``once``
+    the random walks of Mode 1 push them out (M3: the population settles within the budget)."""
+    import planners.qsmode as qs
+    stale = []
+    orig = qs.DQSMODE._learn_chains
+
+    def spy(self, ids):
+        n = orig(self, ids)
+        stale.append(int(np.sum(self.agent.written - self._stored_at[ids] > self.agent.capacity)))
+        return n
+    monkeypatch.setattr(qs.DQSMODE, "_learn_chains", spy)
+    r = run("DQSMODE", "M3", 1, budget_scale=1.0,
+            settings={"dqn_known": "replay", "replay_memory": 1000, "batch_size": 32, "dqn_chain_store": store})
+    assert r.status == "ok", r.error
+    assert len(stale) > 100
+    last = stale[-50:]
+    if store == "held":
+        assert max(last) == 0
+    else:
+        assert min(last) > 0

@@ -266,10 +266,15 @@ def test_cell_network_target_copy_equals_the_main_network(tmp_path):
     assert all(np.array_equal(t, p) for t, p in zip(warm.T, warm.P))
 
 
-def test_learning_dqsmode_rollout_reaches_the_goal_on_a_maze():
-    r = run("DQSMODE", "M45", 1, budget_scale=0.3)
+@pytest.mark.parametrize("map_id", ["M14", "M30", "M45"])   # multiple obstacles, narrow passage, maze
+def test_learning_dqsmode_rollout_reaches_the_goal(map_id):
+    r = run("DQSMODE", map_id, 4, budget_scale=0.3)
     assert r.status == "ok", r.error
-    assert r.info["rl_goal_share"] >= 0.8 and r.info["rl_accepted"] > 0
+    i = r.info
+    assert i["rl_feasible_iterations"] > 50
+    assert i["rl_goal_share"] >= 0.8
+    assert i["rl_paths"] >= i["rl_goal_iterations"] > 0
+    assert i["rl_accepted"] > 0
 
 
 def test_compiled_resampling_equals_numpy():
