@@ -13,10 +13,13 @@ G is the discounted return to the goal along the transition's cell chain
 Generator without replacement; target y = G / scale where G is known, else
 r / scale + gamma * max_a' Q_target(s', a') (Eq. 20, no bootstrap on the
 terminal goal move); loss (Eq. 21) the squared error on the taken action plus
-the squared distance to q0 / scale of the outputs of actions never taken
-from the batch state (``untried_target``; the rollout then values those
-actions at q0 too, as a pessimistic table start does), summed and divided by
-the batch size; Adam (beta 0.9, 0.999, eps 1e-8) on the dense layers and sparse Adam
+the squared distance to q0 / scale of the outputs of the batch state's
+untried actions (``untried_target``; the rollout then values those actions
+at q0 too, as a pessimistic table start does), summed and divided by the
+batch size. Untried are the actions never taken from the state
+(``known = "experienced"``) or those of which the replay memory holds no
+move (``"replay"``: counted in ``held`` as moves enter and leave the ring).
+Adam (beta 0.9, 0.999, eps 1e-8) on the dense layers and sparse Adam
 (torch's ``SparseAdam``: moments of the batch's rows only) on E; the target
 network copied every N_freq steps. The forward pass, the gradients and both
 Adam updates are one numba kernel in float64: the same arithmetic as torch's

@@ -90,7 +90,7 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     assert warm and all(j.warm_start for j in warm)
     rl = [j for j in exp.jobs if j.study == "rl"]
     confs = {j.variant for j in rl}
-    assert {"MODE", "QSMODE", "DQSMODE", "QSMODE-literal", "DQSMODE-literal"} <= confs and len(confs) == 16
+    assert {"MODE", "QSMODE", "DQSMODE", "QSMODE-literal", "DQSMODE-literal"} <= confs and len(confs) == 19
     assert {m for j in rl for m in j.maps} == {f"M{i}" for i in range(1, 51)}
     assert all(j.runs == "0-4" and j.seed_key == "rl-study" for j in rl)   # common random numbers
     # the Page test reads the DQSMODE and MODE traces of the main study
