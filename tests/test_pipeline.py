@@ -107,7 +107,7 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     classical = [p for p in planners if REGISTRY[p].family == "classical"]
     # one job per (planner, map), except the classical planners: one job over all 50 maps
     assert len(main) == (len(planners) - len(classical)) * 50 + len(classical)
-    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 50 + 50 + 16 * 50
+    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 50 + 50 + len(confs) * 50
 
 
 # ----------------------------------------------------------------------------- running
