@@ -362,6 +362,17 @@ def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, 
     return loss
 
 
+@numba.njit(cache=True, inline="always")
+def _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G):  # pragma: no cover - compiled
+    """Slot ``w`` of the replay memory := the chain row pool[u] (cell ``row``, action ``a``)."""
+    S[w] = row
+    A[w] = a
+    R[w] = pool[u, 6]
+    S2[w] = int(pool[u, 4]) * nx + int(pool[u, 3])
+    D[w] = pool[u, 5] != 0.0
+    G[w] = pool[u, 7] if returns else np.nan
+
+
 @numba.njit(cache=True)
 def remember_distinct(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos, held, size, slot_of):
     """:func:`remember_pool` for a memory of distinct (cell, action) pairs: a move whose pair the
@@ -388,12 +399,7 @@ def remember_distinct(pool, start, count, nx, returns, S, A, R, S2, D, G, experi
                     held[S[w], A[w]] = 0
                 slot_of[pair] = w
                 held[row, a] = 1
-                S[w] = row
-                A[w] = a
-            R[w] = pool[u, 6]
-            S2[w] = int(pool[u, 4]) * nx + int(pool[u, 3])
-            D[w] = pool[u, 5] != 0.0
-            G[w] = pool[u, 7] if returns else np.nan
+            _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G)
             n += 1
     return n, k
 
@@ -423,12 +429,7 @@ def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experience
                 if w < size:
                     held[S[w], A[w]] -= 1
                 held[row, a] += 1
-                S[w] = row
-                A[w] = a
-                R[w] = pool[u, 6]
-                S2[w] = int(pool[u, 4]) * nx + int(pool[u, 3])
-                D[w] = pool[u, 5] != 0.0
-                G[w] = pool[u, 7] if returns else np.nan
+                _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G)
                 k += 1
             t += 1
     return n
