@@ -5,8 +5,8 @@
 experiment: paper
 description: all 50 maps, every planner, 30 runs, full MaxFEs, sensitivity, Page test, warm start
 planners: all
-# the paper-literal RL variants run in the rl study only; DWA-coarse-plan (the earlier DWA default) by name only
-exclude_planners: [QSMODE-literal, DQSMODE-literal, DWA-coarse-plan]
+# the paper-literal RL variants run in the rl study only; DQSMODE-first-learning and DWA-coarse-plan (earlier defaults) by name only
+exclude_planners: [QSMODE-literal, DQSMODE-literal, DQSMODE-first-learning, DWA-coarse-plan]
 maps: all
 runs: 30
 base_seed: 2025

@@ -29,7 +29,8 @@ from ._cell_chains import ChainCache, RewardTable, polyline_lengths
 from .mode import MODE
 from .qlearning import GridWorld, QTable, gather_cached, scatter_rows, valid_transitions
 
-__all__ = ["QSMODE", "DQSMODE", "RL_LITERAL", "RL_LEARNING", "RL_SETTINGS", "DQN_LITERAL", "DQN_LEARNING"]
+__all__ = ["QSMODE", "DQSMODE", "RL_LITERAL", "RL_LEARNING", "RL_SETTINGS", "DQN_LITERAL", "DQN_LEARNING",
+           "DQN_FIRST_LEARNING"]
 
 #: The RL part as the paper's text reads (the configuration of the first
 #: implementation, kept bit for bit): Mode-2 transitions between consecutive
@@ -55,6 +56,10 @@ DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value
 DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 100.0,
                 "dqn_untried_target": True, "dqn_target": "chain_return", "replay_memory": 1000,
                 "batch_size": 32, "learning_rate": 3e-3, "dqn_known": "replay", "dqn_chain_store": "held"}
+#: The learning DQSMODE as first configured: every action ever taken counts as tried, each chain is
+#: stored once, a memory of 20 000 moves and batches of 128 (kept by name, bit for bit).
+DQN_FIRST_LEARNING = {"dqn_known": "experienced", "dqn_chain_store": "once", "replay_memory": 20000,
+                      "batch_size": 128}
 
 
 @register
@@ -382,3 +387,6 @@ register_variant("QSMODE-literal", QSMODE,
 register_variant("DQSMODE-literal", DQSMODE,
                  reference=DQSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)",
                  **RL_LITERAL, **DQN_LITERAL)
+register_variant("DQSMODE-first-learning", DQSMODE,
+                 reference=DQSMODE.reference + "; the first learning configuration of its network (docs/study_rl.md)",
+                 **DQN_FIRST_LEARNING)

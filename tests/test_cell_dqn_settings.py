@@ -233,3 +233,19 @@ def test_held_chain_store_keeps_the_population_chains_in_memory(store, monkeypat
         assert max(last) == 0
     else:
         assert min(last) > 0
+
+
+def test_first_learning_configuration_is_the_earlier_default_bit_for_bit():
+    """DQSMODE-first-learning (every action ever taken counted as tried, chains stored once, a
+    memory of 20 000 and batches of 128) reproduces the records the learning DQSMODE wrote before
+    its default changed (tests/data/dqsmode_first_learning_records.json), every field but timing."""
+    import json
+    from pathlib import Path
+    cases = json.loads((Path(__file__).parent / "data" / "dqsmode_first_learning_records.json").read_text())
+    assert len(cases) == 3
+    for case in cases:
+        r = run("DQSMODE-first-learning", case["map"], case["seed"], budget_scale=case["budget_scale"])
+        d = r.comparable()
+        for k in ("settings", "settings_digest", "versions", "planner"):
+            d.pop(k, None)
+        assert d == case["record"], case["map"]

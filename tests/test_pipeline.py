@@ -78,7 +78,7 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     load_all()
     exp = resolve(yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
     literal = {"QSMODE-literal", "DQSMODE-literal"}          # run in the rl study only
-    literal |= {"DWA-coarse-plan"}                          # the earlier DWA default, run by name only
+    literal |= {"DWA-coarse-plan", "DQSMODE-first-learning"}   # earlier defaults, run by name only
     planners = [n for n, c in REGISTRY.items() if c.family != "test" and not n.startswith("_") and n not in literal]
     main = [j for j in exp.jobs if j.study == "main"]
     assert {(j.planner, m) for j in main for m in j.maps} == {(p, f"M{i}") for p in planners for i in range(1, 51)}
