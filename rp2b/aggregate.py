@@ -8,12 +8,13 @@ trace and the path as list columns (``trace_fes``, ``trace_best``,
 from __future__ import annotations
 
 import json
+import shlex
 from pathlib import Path
 from typing import Iterable
 
 import pandas as pd
 
-__all__ = ["records_to_frame", "aggregate_files", "SCALAR_COLUMNS"]
+__all__ = ["records_to_frame", "aggregate_files", "read_job_output", "JobOutputError", "SCALAR_COLUMNS"]
 
 SCALAR_COLUMNS = [
     "experiment", "study", "variant", "run", "planner", "family", "kind", "map", "category", "seed",
@@ -65,11 +66,53 @@ def finished_records(folder: str | Path) -> pd.DataFrame:
     return records_to_frame(records)
 
 
+class JobOutputError(ValueError):
+    """A job output that is not a list of run records (truncated, damaged, or not a job's output)."""
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        self.path, self.problem = Path(path), problem
+        super().__init__(
+            f"{path}: {problem}. The job output is truncated or damaged (a full disk, a killed copy?). "
+            f"Delete it and run the experiment again (rm {shlex.quote(str(path))}, then the same "
+            f"reproduce.sh or snakemake command): the pipeline redoes that job, reading its finished runs "
+            f"back from their per-run records (a damaged record is run again); nothing else is redone.")
+
+
+#: The fields every run record has (rp2b.result.RunResult), checked when a job output is read.
+REQUIRED_FIELDS = ("planner", "map", "seed", "status")
+
+
+def read_job_output(path: str | Path) -> list[dict]:
+    """The run records of one job output (``jobs/<study>/<name>/<chunk>.json``: a JSON list of run
+    records, or one record); :class:`JobOutputError` names the file and what is wrong with it."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except UnicodeDecodeError as e:
+        raise JobOutputError(path, f"not text ({e.reason} at byte {e.start})") from None
+    except OSError as e:
+        raise JobOutputError(path, f"cannot be read ({e.strerror})") from None
+    if not text.strip():
+        raise JobOutputError(path, "empty file, expected a JSON list of run records")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise JobOutputError(path, f"invalid JSON at line {e.lineno}, column {e.colno} ({e.msg}), "
+                                   f"expected a JSON list of run records") from None
+    records = data if isinstance(data, list) else [data]
+    for i, r in enumerate(records):
+        if not isinstance(r, dict):
+            raise JobOutputError(path, f"entry {i} is a {type(r).__name__}, expected a run record (an object)")
+        missing = [k for k in REQUIRED_FIELDS if k not in r]
+        if missing:
+            raise JobOutputError(path, f"entry {i} lacks the field(s) {', '.join(missing)} of a run record")
+    return records
+
+
 def aggregate_files(files: Iterable[str | Path], out: str | Path) -> pd.DataFrame:
     records: list[dict] = []
     for f in files:
-        data = json.loads(Path(f).read_text())
-        records.extend(data if isinstance(data, list) else [data])
+        records.extend(read_job_output(f))
     df = records_to_frame(records)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -170,8 +170,12 @@ def cmd_run_job(args) -> int:
 
 
 def cmd_aggregate(args) -> int:
-    from .aggregate import aggregate_files
-    df = aggregate_files(args.jobs, args.out)
+    from .aggregate import JobOutputError, aggregate_files
+    try:
+        df = aggregate_files(args.jobs, args.out)
+    except JobOutputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     failed = int((df["status"] != "ok").sum()) if len(df) else 0
     print(f"{args.out}: {len(df)} runs ({failed} failed)")
     return 0

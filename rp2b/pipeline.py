@@ -288,8 +288,12 @@ def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, 
         if other != name:
             raise ConfigError(f"config key 'studies.rl.configurations': names {other!r} and {name!r} give the "
                               f"same file name {job.variant_slug!r}")
-        for chunk, part in _chunks(rmaps, int(rl.get("maps_per_job", per_job))):
-            jobs.append(Job("rl", p, slug(p), chunk, part, f"0-{int(rl.get('runs', 3)) - 1}", s, variant=name,
+        # a configuration may run on a subset of the maps and the first of the runs (the single-setting
+        # ablations); the seeds stay common: run i of map m has the same seed in every configuration
+        cmaps = _names(c.get("maps", rmaps), rmaps, key + ".maps") if "maps" in c else rmaps
+        cruns = int(c.get("runs", rl.get("runs", 3)))
+        for chunk, part in _chunks(cmaps, int(rl.get("maps_per_job", per_job))):
+            jobs.append(Job("rl", p, slug(p), chunk, part, f"0-{cruns - 1}", s, variant=name,
                             seed_key=RL_SEED_KEY))
     return jobs
 

@@ -146,16 +146,27 @@ def rl_study(runs: pd.DataFrame, *, reference: str = "MODE", configurations: Seq
     per_map["order"] = per_map["map"].map({m: i for i, m in enumerate(map_order(per_map["map"]))})
     per_map = per_map.sort_values(["configuration", "order"]).drop(columns="order").reset_index(drop=True)
 
-    mat = cost_matrix(ok, "median", algorithms=confs, by="variant").dropna(how="any")
+    # each configuration against the reference on the (map, run) pairs both have: a configuration may
+    # run on fewer maps or runs (the single-setting ablations), and the seeds are common
+    mat = cost_matrix(ok, "median", algorithms=confs, by="variant")
     others = [c for c in confs if c != reference]
-    w = wilcoxon_vs_reference(mat[[reference] + others], reference, tolerance=tolerance, method=method,
-                              alpha=alpha)
-    wt = w.table
-    # the configuration's view: + where it is better than the reference
-    signs = w.signs.replace({"+": "worse", "-": "better", "=": "equal"}).replace(
-        {"worse": "-", "better": "+", "equal": "="})
-    pt = ok.copy()
-    pt["planner"] = pt["variant"]
+    ref_ok = ok[ok["variant"] == reference]
+    ref_keys = set(zip(ref_ok["map"], ref_ok["run"]))
+    wt_rows, sign_cols, paired = {}, {}, {}
+    for c in others:
+        c_ok = ok[ok["variant"] == c]
+        keys = ref_keys & set(zip(c_ok["map"], c_ok["run"]))
+        sub = pd.concat([x[[k in keys for k in zip(x["map"], x["run"])]] for x in (ref_ok, c_ok)])
+        paired[c] = sub
+        mc = cost_matrix(sub, "median", algorithms=[reference, c], by="variant").dropna(how="any")
+        if not len(mc):
+            continue
+        w = wilcoxon_vs_reference(mc, reference, tolerance=tolerance, method=method, alpha=alpha)
+        wt_rows[c] = w.table.loc[c]
+        # the configuration's view: + where it is better than the reference
+        sign_cols[c] = w.signs[c].map({"+": "-", "-": "+"}).fillna(w.signs[c])
+    signs = pd.DataFrame(sign_cols, columns=others).reindex(mat.index)
+    wt = pd.DataFrame(wt_rows).T
     rows = []
     for c in confs:
         pm = per_map[per_map["configuration"] == c]
@@ -167,13 +178,15 @@ def rl_study(runs: pd.DataFrame, *, reference: str = "MODE", configurations: Seq
         r["maps_at_80"] = int((pm["goal_share"] >= 0.8).sum()) if has_rl else np.nan
         r["rl_paths_per_run"] = float(d.loc[d["variant"] == c, "rl_paths"].mean()) if has_rl else np.nan
         r["rl_accepted_per_run"] = float(d.loc[d["variant"] == c, "rl_accepted"].mean()) if has_rl else np.nan
-        r["median_of_map_medians"] = float(mat[c].median()) if c in mat.columns else np.nan
+        r["median_of_map_medians"] = float(mat[c].dropna().median()) if c in mat.columns else np.nan
         if c != reference and c in wt.index:
             row = wt.loc[c]
             # wilcoxon_vs_reference counts from the reference's side: its "minus" maps are where c is better
             r["better"], r["equal"], r["worse"] = int(row["minus"]), int(row["equal"]), int(row["plus"])
             r["wilcoxon_p"] = float(row["pvalue"])
             try:
+                pt = paired[c].copy()
+                pt["planner"] = pt["variant"]
                 pc = page_convergence(pt, c, reference, fractions=fractions, alpha=alpha)
                 r["page_L"], r["page_p"] = float(pc.result.statistic), float(pc.result.pvalue)
                 r["page_p_decreasing"] = float(pc.result.pvalue_decreasing)

@@ -37,7 +37,7 @@ def drive(algo, p, on_tell=None):
 
 
 @pytest.mark.parametrize("name, setting, standard", [
-    ("CMAES", "restart", True), ("CMAES", "rate_dimension", "search"), ("HHO", "schedule", "fes"),
+    ("CMAES", "restart", True), ("CMAES", "rate_dimension", "search"), ("CMAES-cma", "restart", True), ("HHO", "schedule", "fes"),
     ("HHO", "energy_decay", True), ("HHO", "accounting", "distinct"), ("HHO", "clip_dives", True),
     ("HHO", "moves", "together"), ("FA", "distance", "normalised"), ("SA", "delta", "relative")])
 def test_standard_form_is_the_default(name, setting, standard):
@@ -318,15 +318,15 @@ def test_sa_metropolis_on_relative_or_absolute_worsening(delta, expected):
 
 
 # ---------------------------------------------------------------------- CMAES
-def test_cmaes_without_restarts_stops_at_cmas_first_stop():
+def test_cmaes_cma_without_restarts_stops_at_cmas_first_stop():
     p = Problem.from_function(sphere, -1 * np.ones(2), np.ones(2), 3000)
-    algo = get_planner("CMAES")(restart=False)
+    algo = get_planner("CMAES-cma")(restart=False)
     algo.solve(p, np.random.default_rng(0))        # returns: no BudgetExhausted
     assert algo.info["restarts"] == 0 and p.fes < 3000 and algo.es.stop()
 
 
-def test_cmaes_rates_in_waypoints_use_half_the_search_dimension():
-    algo, p = start("CMAES", dim=14, rate_dimension="waypoints")
+def test_cmaes_cma_rates_in_waypoints_use_half_the_search_dimension():
+    algo, p = start("CMAES-cma", dim=14, rate_dimension="waypoints")
     nd = 7
     assert algo.es.cc_dynamic == pytest.approx(4 / (nd + 4))
     assert algo.es.c1_dynamic == pytest.approx(2 / (nd + math.sqrt(2)) ** 2)
@@ -335,11 +335,11 @@ def test_cmaes_rates_in_waypoints_use_half_the_search_dimension():
 
 
 
-def test_cmaes_popsize_factor_multiplies_the_default_population():
-    algo, p = start("CMAES", dim=14, popsize_factor=10)
+def test_cmaes_cma_popsize_factor_multiplies_the_default_population():
+    algo, p = start("CMAES-cma", dim=14, popsize_factor=10)
     lam = 10 * (4 + int(math.floor(3 * math.log(14))))
     assert algo.es.popsize == lam and algo.params["mu"] == lam // 2
     X = algo.ask()
     assert X.shape == (lam, 14)
-    fixed, _ = start("CMAES", dim=14, popsize=30, popsize_factor=10)   # an explicit popsize wins
+    fixed, _ = start("CMAES-cma", dim=14, popsize=30, popsize_factor=10)   # an explicit popsize wins
     assert fixed.es.popsize == 30

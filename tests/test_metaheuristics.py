@@ -32,7 +32,7 @@ DOCS = Path(__file__).resolve().parents[1] / "docs" / "baselines.md"
 #: Every algorithm must end below its initial population's best; the ones
 #: listed with a number must also end below that number. Notes say where an
 #: algorithm's own settings limit it (the algorithm is not loosened for the test).
-SPHERE_TARGET: dict[str, float] = {"CMAES": 1e-6, "DE": 1e-6, "TLBO": 1e-6, "GWO": 1e-6, "IMODEII": 1e-6}
+SPHERE_TARGET: dict[str, float] = {"CMAES": 1e-6, "CMAES-cma": 1e-6, "DE": 1e-6, "TLBO": 1e-6, "GWO": 1e-6, "IMODEII": 1e-6}
 SPHERE_NOTES: dict[str, str] = {
     "PSO": ("Table 1's w = 0.3, c1 = c2 = 1 make the swarm contract onto its best point before it "
             "reaches the optimum (best values 0.2-4 over seeds; mealpy's OriginalPSO with the same "

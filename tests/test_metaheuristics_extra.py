@@ -17,7 +17,7 @@ import pytest
 from rp2b.problem import BudgetExhausted, Problem
 from rp2b.registry import get_planner
 
-MINE = ["BAS", "TLBO", "GWO", "MFO", "WOA", "HHO", "CMAES"]
+MINE = ["BAS", "TLBO", "GWO", "MFO", "WOA", "HHO", "CMAES", "CMAES-cma"]
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "baselines.md"
 
 
@@ -46,7 +46,7 @@ def test_registered_and_documented(name):
     cls = get_planner(name)
     assert cls.name == name and cls.family == "metaheuristic" and cls.kind == "waypoint"
     assert cls.reference
-    if name != "CMAES":
+    if not name.startswith("CMAES"):
         assert cls.defaults["pop_size"] == 30
     text = DOCS.read_text()
     assert re.search(rf"^## {name}\b", text, re.M), f"docs/baselines.md lacks '## {name}'"
@@ -241,8 +241,8 @@ def test_hho_levy_flight_scale():
 
 
 # ---------------------------------------------------------------------- CMAES
-def test_cmaes_parameters_follow_hansen_ostermeier_2001():
-    algo, p = start("CMAES", dim=14)
+def test_cmaes_cma_parameters_follow_hansen_ostermeier_2001():
+    algo, p = start("CMAES-cma", dim=14)
     n = 14
     lam = 4 + int(math.floor(3 * math.log(n)))
     es = algo.es
@@ -260,7 +260,7 @@ def test_cmaes_parameters_follow_hansen_ostermeier_2001():
     assert es.adapt_sigma.cs == pytest.approx(4 / (n + 4))
 
 
-def test_cmaes_exact_budget_with_its_lambda():
+def test_cmaes_cma_exact_budget_with_its_lambda():
     sizes = []
 
     def f(X):
@@ -269,7 +269,7 @@ def test_cmaes_exact_budget_with_its_lambda():
 
     max_fes = 9 * 37 + 4                        # lambda = 9 in 6-D
     p = Problem.from_function(f, -10 * np.ones(6), 10 * np.ones(6), max_fes)
-    algo = get_planner("CMAES")()
+    algo = get_planner("CMAES-cma")()
     state = np.random.get_state()
     with pytest.raises(BudgetExhausted):
         algo.solve(p, np.random.default_rng(3))
@@ -280,11 +280,11 @@ def test_cmaes_exact_budget_with_its_lambda():
     assert np.array_equal(np.random.get_state()[1], state[1])
 
 
-def test_cmaes_box_map_is_cmas_bound_transform():
+def test_cmaes_cma_box_map_is_cmas_bound_transform():
     import cma
     from cma.transformations import BoxConstraintsLinQuadTransformation
 
-    algo, p = start("CMAES", dim=6, lo=-2.0, hi=3.0)
+    algo, p = start("CMAES-cma", dim=6, lo=-2.0, hi=3.0)
     G = np.random.default_rng(0).normal(0.5, 4.0, (algo.params["popsize"], 6))
     Y = algo.to_box(G)
     bt = cma.BoundTransform([p.lb.tolist(), p.ub.tolist()])
@@ -327,10 +327,10 @@ def test_cmaes_box_map_is_cmas_bound_transform():
     assert np.allclose(box(lb + 0.3 * w + 7 * period), box(lb + 0.3 * w), rtol=0, atol=1e-9 * np.max(period))
 
 
-def test_cmaes_restarts_after_convergence():
+def test_cmaes_cma_restarts_after_convergence():
     # a tiny sphere converges to tolfun quickly; the remaining budget goes to restarts
     p = Problem.from_function(sphere, -1 * np.ones(2), np.ones(2), 3000)
-    algo = get_planner("CMAES")()
+    algo = get_planner("CMAES-cma")()
     with pytest.raises(BudgetExhausted):
         algo.solve(p, np.random.default_rng(0))
     assert p.fes == 3000 and algo.info["restarts"] >= 1 and p.best_cost < 1e-10
@@ -344,7 +344,7 @@ def test_cmaes_run_tells_cma_its_own_genotypes_and_never_calls_cmas_map(monkeypa
 
     monkeypatch.setattr(BoxConstraintsLinQuadTransformation, "__call__", forbidden)
     monkeypatch.setattr(BoxConstraintsLinQuadTransformation, "transform", forbidden)
-    algo, p = start("CMAES", dim=5, lo=-1.0, hi=1.0, max_fes=10**6)
+    algo, p = start("CMAES-cma", dim=5, lo=-1.0, hi=1.0, max_fes=10**6)
     asked, told = [], []
     ask, tell = algo.es.ask, algo.es.tell
     algo.es.ask = lambda *a, **k: asked.append(ask(*a, **k)) or asked[-1]
@@ -355,3 +355,127 @@ def test_cmaes_run_tells_cma_its_own_genotypes_and_never_calls_cmas_map(monkeypa
         assert sols is asked[-1]                   # the very arrays cma produced
         assert np.array_equal(X, algo.to_box(np.array(sols))) and fv == f.tolist()
     assert len(asked) == len(told) == 20
+
+
+# ---------------------------------------------------------------------- CMAES (compiled)
+def _reference_generation(m, sigma, C, ps, pc, g, Y, f, w, par, B, D):
+    """One generation of the (mu_W, lambda)-CMA-ES with rank-one update, written from the formulas
+    (cmaes.py's docstring) in plain NumPy; B, D: the (lazily updated) eigendecomposition in force."""
+    n = m.size
+    cc, c1, cs, damps, mueff, chin = par
+    order = np.argsort(f, kind="stable")
+    yw = w @ Y[order[:w.size]]
+    m = m + sigma * yw
+    ps = (1 - cs) * ps + math.sqrt(cs * (2 - cs) * mueff) * (B @ ((B.T @ yw) / D))
+    nps = np.linalg.norm(ps)
+    hsig = nps / math.sqrt(1 - (1 - cs) ** (2 * (g + 1))) / chin < 1.4 + 2 / (n + 1)
+    pc = (1 - cc) * pc + hsig * math.sqrt(cc * (2 - cc) * mueff) * yw
+    C = (1 - c1 + (1 - hsig) * c1 * cc * (2 - cc)) * C + c1 * np.outer(pc, pc)
+    sigma = sigma * math.exp(min(1.0, cs / damps * (nps / chin - 1)))
+    return m, sigma, C, ps, pc
+
+
+def test_cmaes_generations_follow_the_formulas():
+    from baselines.metaheuristics.cmaes import _views
+    n = 8
+    algo, p = start("CMAES", dim=n, max_fes=10**6, f=lambda X: sphere(X - 3.0))
+    lam, mu = algo.params["popsize"], algo.params["mu"]
+    assert lam == 4 + int(math.floor(3 * math.log(n))) and mu == lam // 2
+    views = _views(algo._W, algo._L)
+    m0, ps0, pc0, D, scale, C0, B, BDT, Z, Y, U, X, fv, w, par, st = views[:16]
+    ref_w = math.log((lam + 1) / 2) - np.log(np.arange(1, mu + 1))
+    assert np.allclose(w, ref_w / ref_w.sum(), rtol=1e-15)
+    assert par[0] == pytest.approx(4 / (n + 4)) and par[1] == pytest.approx(2 / (n + math.sqrt(2)) ** 2)
+    assert par[2] == pytest.approx(4 / (n + 4)) and par[3] == pytest.approx((n + 4) / 4 + 1)
+    state = (m0.copy(), float(st[0]), C0.copy(), ps0.copy(), pc0.copy())
+    for g in range(60):
+        Xb = algo.ask()
+        # the offspring: m + sigma B D z, mapped into the box (cma's map, then the guard clip)
+        assert np.allclose(U, m0 + st[0] * Z @ BDT, rtol=0, atol=1e-12)
+        assert np.array_equal(Xb, np.clip(algo._box(U * scale), p.lb, p.ub))
+        f = p.evaluate(Xb)
+        expected = _reference_generation(*state, g, Y.copy(), f, w, par[:6], B.copy(), D.copy())
+        algo.tell(Xb, f)
+        assert algo.info["restarts"] == 0
+        got = (m0, float(st[0]), C0, ps0, pc0)
+        for a, b in zip(got, expected):
+            assert np.allclose(a, b, rtol=1e-9, atol=1e-13)
+        state = tuple(np.array(a, copy=True) if isinstance(a, np.ndarray) else a for a in got)
+        if st[2] == g + 1:          # an eigendecomposition this generation: B D^2 B^T = C
+            assert np.allclose((B * D ** 2) @ B.T, C0, rtol=0, atol=1e-12 * np.abs(C0).max())
+            assert np.allclose(BDT, (B * D).T, rtol=0, atol=0)
+    assert st[2] > 1                 # the lazy schedule ran at least twice
+
+
+def test_cmaes_exact_budget_repeatable_and_global_stream_untouched():
+    sizes = []
+
+    def f(X):
+        sizes.append(len(X))
+        return sphere(X)
+
+    max_fes = 9 * 37 + 4                        # lambda = 9 in 6-D
+    p = Problem.from_function(f, -10 * np.ones(6), 10 * np.ones(6), max_fes)
+    algo = get_planner("CMAES")()
+    state = np.random.get_state()
+    with pytest.raises(BudgetExhausted):
+        algo.solve(p, np.random.default_rng(3))
+    assert p.fes == max_fes and sum(sizes) == max_fes
+    assert sizes[:-1] == [9] * 37 and sizes[-1] == 4
+    assert np.array_equal(np.random.get_state()[1], state[1])
+    q = Problem.from_function(sphere, -10 * np.ones(6), 10 * np.ones(6), max_fes)
+    with pytest.raises(BudgetExhausted):
+        get_planner("CMAES")().solve(q, np.random.default_rng(3))
+    assert q.best_cost == p.best_cost and np.array_equal(q.best_x, p.best_x)
+
+
+def test_cmaes_restarts_on_its_criteria_and_counts_them():
+    p = Problem.from_function(sphere, -1 * np.ones(2), np.ones(2), 3000)
+    algo = get_planner("CMAES")()
+    with pytest.raises(BudgetExhausted):
+        algo.solve(p, np.random.default_rng(0))
+    assert p.fes == 3000 and algo.info["restarts"] >= 1 and p.best_cost < 1e-10
+    assert sum(algo.info["stops"].values()) == algo.info["restarts"]
+    assert set(algo.info["stops"]) <= {"tolfun", "tolfunhist", "tolx"}   # a sphere converges, nothing else
+
+
+def test_cmaes_without_restarts_stops_at_the_first_criterion():
+    p = Problem.from_function(sphere, -1 * np.ones(2), np.ones(2), 3000)
+    algo = get_planner("CMAES")(restart=False)
+    algo.solve(p, np.random.default_rng(0))        # returns: no BudgetExhausted
+    assert algo.info["restarts"] == 0 and p.fes < 3000 and algo.stop_reason in algo.info["stops"]
+
+
+def test_cmaes_flat_fitness_stops():
+    # constant: the whole population's range is 0 at once (tolfun, as cma)
+    p = Problem.from_function(lambda X: np.ones(len(X)), -1 * np.ones(4), np.ones(4), 10**5)
+    algo = get_planner("CMAES")(restart=False)
+    algo.solve(p, np.random.default_rng(0))
+    assert algo.iterations == 1 and algo.stop_reason == "tolfun"
+    # a plateau below x0 = 0.5: the best and the quarter-best equal, the worst not
+    p = Problem.from_function(lambda X: np.where(X[:, 0] < 0.5, 0.0, X[:, 0]), -1 * np.ones(4), np.ones(4), 10**5)
+    algo = get_planner("CMAES")(restart=False, x0="centre")
+    algo.solve(p, np.random.default_rng(0))
+    assert algo.stop_reason == "tolflatfitness" and algo.iterations <= 10
+
+
+def test_cmaes_settings_shared_with_cma_version():
+    from baselines.metaheuristics.cmaes import CMAES_DEFAULTS
+    assert get_planner("CMAES").defaults == CMAES_DEFAULTS
+    assert get_planner("CMAES-cma").defaults == {**CMAES_DEFAULTS, "rank_mu": False, "active": False}
+    a, _ = start("CMAES", dim=14, rate_dimension="waypoints", popsize_factor=10)
+    b, _ = start("CMAES-cma", dim=14, rate_dimension="waypoints", popsize_factor=10)
+    assert a.params == b.params and a.ask().shape == (10 * (4 + int(math.floor(3 * math.log(14)))), 14)
+
+
+def test_cmaes_cma_reproduces_the_records_of_cmaes_before_the_compiled_default():
+    """CMAES-cma is the cma-based CMAES of before, bit for bit: its seeded runs (5 % budget, seed 0)
+    equal the records the old CMAES wrote (tests/data/cmaes_cma_records.json)."""
+    import json
+    from pathlib import Path
+
+    from rp2b.runner import run
+    recs = json.loads((Path(__file__).parent / "data" / "cmaes_cma_records.json").read_text())
+    for m, want in recs.items():
+        d = run("CMAES-cma", m, 0, budget_scale=0.05).comparable()
+        assert {k: d[k] for k in want} == want, m

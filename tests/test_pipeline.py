@@ -79,20 +79,27 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     exp = resolve(yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
     literal = {"QSMODE-literal", "DQSMODE-literal"}          # run in the rl study only
     literal |= {"DWA-coarse-plan", "DQSMODE-first-learning"}   # earlier defaults, run by name only
+    literal |= {"DWA-noplan", "CMAES-cma"}                     # in no suite, run by name only
     planners = [n for n, c in REGISTRY.items() if c.family != "test" and not n.startswith("_") and n not in literal]
     main = [j for j in exp.jobs if j.study == "main"]
     assert {(j.planner, m) for j in main for m in j.maps} == {(p, f"M{i}") for p in planners for i in range(1, 51)}
     assert all(j.runs == "0-29" for j in main)
     sens = [j for j in exp.jobs if j.study == "sensitivity"]
     assert len({j.variant for j in sens}) == 20 and all(j.runs == "0-7" for j in sens)
-    assert {m for j in sens for m in j.maps} == {f"M{i}" for i in range(1, 51)}
+    assert {(j.variant, m) for j in sens for m in j.maps} == {(v, f"M{i}") for v in {j.variant for j in sens}
+                                                              for i in range(1, 51)}
     warm = [j for j in exp.jobs if j.study == "warm_start"]
     assert warm and all(j.warm_start for j in warm)
     rl = [j for j in exp.jobs if j.study == "rl"]
     confs = {j.variant for j in rl}
-    assert {"MODE", "QSMODE", "DQSMODE", "QSMODE-literal", "DQSMODE-literal"} <= confs and len(confs) == 19
-    assert {m for j in rl for m in j.maps} == {f"M{i}" for i in range(1, 51)}
-    assert all(j.runs == "0-4" and j.seed_key == "rl-study" for j in rl)   # common random numbers
+    headline = {"MODE", "QSMODE", "DQSMODE", "QSMODE-literal", "DQSMODE-literal"}
+    assert headline <= confs and len(confs) == 19
+    assert all(j.seed_key == "rl-study" for j in rl)                     # common random numbers
+    # the five configurations on all 50 maps x 3 runs, the single-setting ablations on 16 maps x 2 runs
+    for c in confs:
+        maps = {m for j in rl if j.variant == c for m in j.maps}
+        runs = {j.runs for j in rl if j.variant == c}
+        assert (len(maps), runs) == ((50, {"0-2"}) if c in headline else (16, {"0-1"})), c
     # the Page test reads the DQSMODE and MODE traces of the main study
     assert {"DQSMODE", "MODE"} <= {j.planner for j in main}
     # and Snakemake itself builds that DAG
@@ -105,9 +112,10 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
         if len(parts) == 2 and parts[1].isdigit():
             counts[parts[0]] = int(parts[1])
     classical = [p for p in planners if REGISTRY[p].family == "classical"]
-    # one job per (planner, map), except the classical planners: one job over all 50 maps
-    assert len(main) == (len(planners) - len(classical)) * 50 + len(classical)
-    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 50 + 50 + len(confs) * 50
+    # one job per (planner, 10 maps), except the classical planners: one job over all 50 maps
+    assert len(main) == (len(planners) - len(classical)) * 5 + len(classical)
+    n_rl = sum(5 if c in headline else 2 for c in confs)                 # 16 maps: chunks of 10 and 6
+    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 5 + 5 + n_rl
 
 
 # ----------------------------------------------------------------------------- running
@@ -198,6 +206,17 @@ def test_rl_study_jobs_share_seeds_and_check_their_names():
                            seed_key=j.seed_key, log=open("/dev/null", "w"))
             seeds[j.variant] = [r["seed"] for r in recs]
         assert seeds["MODE"] == seeds["Q+cells"]
+    # a configuration on a subset of the maps and the first runs: the same seeds there
+    sub = _base(studies={"rl": {"enabled": True, "maps": ["M3", "M5"], "runs": 3, "reference": "MODE",
+                                "configurations": [{"name": "MODE", "planner": "MODE"},
+                                                   {"name": "few", "planner": "MODE", "maps": ["M5"], "runs": 1}]}})
+    jobs = {j.variant: j for j in resolve(sub).jobs if j.study == "rl"}
+    assert jobs["MODE"].maps == ["M3", "M5"] and jobs["MODE"].runs == "0-2"
+    assert jobs["few"].maps == ["M5"] and jobs["few"].runs == "0-0" and jobs["few"].seed_key == "rl-study"
+    outside = _base(studies={"rl": {"enabled": True, "maps": ["M3"], "configurations": [
+        {"name": "MODE", "planner": "MODE"}, {"name": "x", "planner": "MODE", "maps": ["M4"]}]}})
+    with pytest.raises(ConfigError, match=r"studies\.rl\.configurations\.x\.maps.*M4"):
+        resolve(outside)
     bad = _base(studies={"rl": {"enabled": True, "configurations": [{"name": "a+b", "planner": "MODE"},
                                                                     {"name": "a_b", "planner": "MODE"},
                                                                     {"name": "MODE", "planner": "MODE"}]}})

@@ -91,3 +91,23 @@ def test_warm_cold_budget_fractions_and_time_to_target():
     fes, best = _trace(10.0, start=100.0, speed=1.0)
     first = next(f for f, b in zip(fes, best) if b <= row["cold_final_median"] * 1.01)
     assert row["cold_fes_to_within_1pct"] == first
+
+
+def test_an_ablation_on_fewer_maps_and_runs_is_paired_with_the_reference_on_its_own_runs():
+    full = _runs()
+    # "good" on 8 of the 12 maps and the first run only; "bad" everywhere
+    keep = ~((full["variant"] == "good") & ((full["run"] > 0) | full["map"].isin(["M9", "M10", "M11", "M12"])))
+    r = rl_study(full[keep], reference="MODE", configurations=["MODE", "good", "bad"])
+    t = r.table.set_index("configuration")
+    assert t.loc["good", "maps"] == 8 and t.loc["good", "runs"] == 8
+    assert t.loc["good", "better"] + t.loc["good", "equal"] + t.loc["good", "worse"] == 8
+    # "bad" keeps all 12 maps: another configuration's subset does not shrink its comparison
+    assert t.loc["bad", "better"] + t.loc["bad", "equal"] + t.loc["bad", "worse"] == 12
+    assert r.signs["good"].notna().sum() == 8 and r.signs["bad"].notna().sum() == 12
+    # the paired comparison equals rl_study on exactly the paired runs of MODE
+    pairs = full[keep & (full["variant"] == "good")][["map", "run"]].apply(tuple, axis=1)
+    ref = full[(full["variant"] == "MODE") & full[["map", "run"]].apply(tuple, axis=1).isin(set(pairs))]
+    alone = rl_study(pd.concat([ref, full[keep & (full["variant"] == "good")]]), reference="MODE",
+                     configurations=["MODE", "good"]).table.set_index("configuration")
+    for col in ("better", "equal", "worse", "wilcoxon_p", "page_p"):
+        assert t.loc["good", col] == alone.loc["good", col]

@@ -17,9 +17,12 @@ N evaluations). It prints, per algorithm,
   batches);
 - ``own/score30``: own work per iteration divided by the time to score 30
   paths (a population of 30), for algorithms with larger batches;
-- for CMAES, a last line with the time of the ``cma`` package's own
-  ask + tell + stop per iteration on its own (trivial objective): the floor
-  of CMAES's own work, which no change on our side can lower.
+- for CMAES-cma (CMAES run through the ``cma`` package), a line with the
+  time of ``cma``'s own ask + tell + stop per iteration on its own (trivial
+  objective): the floor of that planner's own work, which no change on our
+  side can lower; and, with CMAES (the compiled implementation), the ratio
+  of the two planners' whole-run wall times and their microseconds per
+  evaluation.
 
 Run: ``python -m baselines.metaheuristics.benchmark [--map M50] [--fes N]
 [--planners GA,DE] [--repeat 3]``, or ``python -m rp2b bench --suite
@@ -96,7 +99,7 @@ def cma_floor(map_id: str = "M50", iters: int = 400, seed: int = 0) -> tuple[flo
     from rp2b.registry import get_planner
 
     problem = Problem.for_map(get_map(map_id), max_fes=1)
-    algo = get_planner("CMAES")()
+    algo = get_planner("CMAES-cma")()
     algo.rng = np.random.default_rng(seed)
     algo.setup(problem, algo.rng)
     es = algo.es
@@ -140,7 +143,7 @@ def main(argv=None) -> int:
     print(head)
     print("-" * len(head))
     worst = 0.0
-    score_per_it = {}
+    score_per_it, wall = {}, {}
     for n in names:
         measure(n, args.map, 300, args.seed)  # warm-up (imports, compilation)
         runs = [measure(n, args.map, args.fes, args.seed) for _ in range(max(args.repeat, 1))]
@@ -149,14 +152,19 @@ def main(argv=None) -> int:
         ratio = r["own"] / max(r["score"], 1e-12)
         worst = max(worst, ratio)
         score_per_it[n] = r["score"] / its
+        wall[n] = (r["own"] + r["score"], r["rows"])
         print(f"{n:<9}{its:>7}{r['rows'] / its:>9.1f}{1e3 * r['own'] / its:>11.3f}"
               f"{1e3 * r['score'] / its:>13.3f}{ratio:>11.2f}{r['own'] / its / s30:>13.2f}"
               f"  {'yes' if ratio <= 1.0 else 'NO'}", flush=True)
     print(f"largest own/score ratio: {worst:.2f}")
-    if "CMAES" in names:
+    if "CMAES-cma" in names:
         t, lam = cma_floor(args.map, seed=args.seed)
-        print(f"CMAES: cma's own ask + tell + stop alone (trivial objective): {1e3 * t:.3f} ms per "
-              f"iteration of {lam}, {t / score_per_it['CMAES']:.2f}x CMAES's scoring per iteration")
+        print(f"CMAES-cma: cma's own ask + tell + stop alone (trivial objective): {1e3 * t:.3f} ms per "
+              f"iteration of {lam}, {t / score_per_it['CMAES-cma']:.2f}x its scoring per iteration")
+    if "CMAES" in names and "CMAES-cma" in names:
+        a, b = wall["CMAES"], wall["CMAES-cma"]
+        print(f"CMAES (compiled) {1e6 * a[0] / a[1]:.1f} us per evaluation, CMAES-cma {1e6 * b[0] / b[1]:.1f}: "
+              f"wall-time ratio CMAES / CMAES-cma {a[0] / b[0]:.3f}")
     return 0
 
 

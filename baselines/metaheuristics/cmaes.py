@@ -1,4 +1,4 @@
-"""CMA-ES, Hansen & Ostermeier 2001, run through the ``cma`` package.
+"""CMA-ES, Hansen & Ostermeier 2001, compiled.
 
 N. Hansen, A. Ostermeier, "Completely Derandomized Self-Adaptation in
 Evolution Strategies", Evolutionary Computation 9(2), 159-195 (2001).
@@ -7,52 +7,68 @@ The (mu_W, lambda)-CMA-ES of the 2001 paper: weighted recombination of the
 mu = lambda/2 best of lambda = 4 + floor(3 ln n) offspring, cumulative
 step-size adaptation (c_sigma, d_sigma = 1/c_sigma + 1) and the rank-one
 covariance update through the evolution path (c_c = 4/(n + 4),
-c_cov = 2/(n + sqrt 2)^2), n the search dimension. These are mapped onto
-``cma.CMAEvolutionStrategy`` (ask/tell over whole populations):
+c_cov = 2/(n + sqrt 2)^2), n the search dimension. The strategy is the one
+``CMAES-cma`` (module ``cmaes_cma``) runs through the ``cma`` package, with
+the same parameters (:func:`cmaes_parameters`), the same start, the same box
+map and the same restart rule, written as two compiled (numba) kernels, one
+per ``ask`` and one per ``tell``. ``cma``'s ask/tell costs about 20 times the
+scoring of its 8-15 offspring per generation on these maps; the kernels cost
+less than the scoring (``python -m rp2b bench --suite metaheuristics``).
 
-- lambda: ``popsize`` option (cma's default is the same formula);
-- mu: ``CMA_mu`` option (cma's default is lambda // 2), weights cma's default
-  w_i ~ ln((lambda + 1)/2) - ln i for i <= mu;
-- c_c and c_cov: the ES attributes ``cc_dynamic`` and ``c1_dynamic`` (cma's
-  hooks for user-given learning rates); rank-mu update off
-  (``CMA_rankmu = 0``) and active/negative update off (``CMA_active =
-  False``), so the covariance learns from p_c only, as in 2001;
-- c_sigma = 4/(n + 4) and d_sigma = 1/c_sigma + 1: the attributes ``cs`` and
-  ``damps`` of cma's CSA step-size adaptation object (``es.adapt_sigma``).
+One generation, in the coordinates u = x / (ub - lb) (cma's ``CMA_stds``
+scaling, so that the initial covariance is the identity):
 
-Bounds: the ES searches an unbounded genotype space and every candidate is
-mapped into the box by :class:`LinQuadBox`, our implementation of cma's
-periodic linear-quadratic box map (the map of
-``cma.transformations.BoxConstraintsLinQuadTransformation``, behind cma's
-``BoundTransform`` boundary handler, with cma's default margin widths
-``margin_width2``): the identity on [lb + al, ub - au], quadratic on
-[lb - al, lb + al] and [ub - au, ub + au] with al = min((ub - lb)/2,
-max(1, |lb|)/20) and au likewise with ub, mirrored at lb - al and ub + au
-and periodic beyond (period 2 (ub - lb + al + au)). It does the
-same floating-point operations in the same order as cma's transformation,
-so the points are bit-identical to cma's (the tests compare the two, far
-outside the box too); it maps the (lambda, n) population in one compiled
-(numba) pass with per-coordinate constants computed once in ``setup``, and
-the run never calls cma's transformation. The mapped points are
-scored and cma is told the genotypes it produced (the very arrays of its
-``ask``) with those costs.
+- sample z_k ~ N(0, I) from the run's Generator, y_k = B D z_k,
+  u_k = m + sigma y_k (k = 1..lambda);
+- map u_k (ub - lb) into the box with :class:`LinQuadBox` (cma's
+  ``BoundTransform``) and score it; the strategy learns from the unmapped u_k;
+- weights w_i = ln((lambda + 1)/2) - ln i for the mu best, normalised to sum
+  1, mu_eff = 1 / sum w_i^2; m <- m + sigma y_w with y_w = sum w_i y_(i);
+- p_sigma <- (1 - c_sigma) p_sigma + sqrt(c_sigma (2 - c_sigma) mu_eff) B D^-1 B^T y_w;
+- h_sigma = 1 if |p_sigma| / sqrt(1 - (1 - c_sigma)^(2 (g + 1))) / chi_n < 1.4 + 2/(n + 1);
+- p_c <- (1 - c_c) p_c + h_sigma sqrt(c_c (2 - c_c) mu_eff) y_w;
+- C <- (1 - c_cov + (1 - h_sigma) c_cov c_c (2 - c_c)) C + c_cov p_c p_c^T (rank one only);
+- sigma <- sigma exp(min(1, (c_sigma / d_sigma) (|p_sigma| / chi_n - 1))), chi_n =
+  sqrt(n) (1 - 1/(4n) + 1/(21 n^2)) (the cap at e^1 per generation is cma's);
+- B, D from the eigendecomposition of C, lazily as cma does: after
+  0.5 / (n c_cov) generations at the earliest.
 
-Start: mean uniform in the box, sigma0 = 0.3 (ub - lb) per coordinate
-(``CMA_stds``). Random numbers come from the run's Generator (cma's ``randn``
-option; cma's own seeding is switched off). The budget is enforced by the
-problem, not by cma. When one of cma's termination criteria fires (e.g.
-tolfun, tolx, stagnation) before the budget is spent, the ES is restarted
-from a new uniform mean with the same settings; the number of restarts is
-recorded in ``info["restarts"]``. ``restart=False`` ends the run at the
-first stop instead, as the 2001 algorithm does (no restarts); the budget
-left is then not used. docs/fidelity.md measures both, and the settings
-``rate_dimension="waypoints"`` (Table 1's c_c and c_cov in nd),
-``popsize``, ``popsize_factor`` and ``sigma0`` against the paper's ranking.
+Restart rule: the ES is restarted from a new uniform mean with the same
+settings (``restart=True``, the default) when one of these criteria fires,
+cma's default ones with cma's default thresholds; ``info["restarts"]``
+counts the restarts and ``info["stops"]`` the criteria that caused them:
+
+- ``tolfun``: the range of the current f-values and of the best f-values of
+  the last 10 + ceil(30 n / lambda) generations below 1e-11;
+- ``tolfunhist``: that history full and its range below 1e-12;
+- ``tolx``: sigma p_c and sigma sqrt(diag C) below 1e-11 in every coordinate;
+- ``tolupsigma``: sigma sqrt(max eig C) above 1e20 sigma_0;
+- ``conditioncov``: the condition number of C above 1e14;
+- ``noeffectaxis``: m + 0.1 sigma D_i b_i equals m, axis i = g mod n;
+- ``noeffectcoord``: m_j + 0.2 sigma sqrt(C_jj) equals m_j for some j;
+- ``tolstagnation``: after 100 + 100 n^1.5 / lambda generations, the median of
+  the most recent 20 % of the per-generation best and median f-values no
+  better than that of the oldest 20 % of that window;
+- ``tolflatfitness``: the best and the ceil(lambda / 4)-th best f-value equal
+  in two generations in a row.
+
+These are the criteria as cma's documentation defines them; the details of
+cma's bookkeeping (which generation a history starts at, its exact window
+lengths) are not reproduced, so a restart may come a few generations earlier
+or later than under cma. ``restart=False`` ends the run at the first stop.
+The implementation differs from ``CMAES-cma`` in its random stream (one
+(lambda, n) block of normals per generation) and its floating-point order,
+so the two give different runs of the same strategy; docs/baselines.md
+compares their final costs on the 50 maps at the full budget (Wilcoxon test
+over the maps).
+
+Start: mean uniform in the box (or its centre, ``x0="centre"``), sigma0 = 0.3
+(ub - lb) per coordinate. The budget is enforced by the problem.
 """
+
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 from numba import njit
@@ -63,7 +79,7 @@ from rp2b.registry import register
 
 from ._common import clip
 
-__all__ = ["CMAES", "LinQuadBox", "cmaes_parameters"]
+__all__ = ["CMAES", "CMAES_DEFAULTS", "LinQuadBox", "cmaes_parameters", "STOP_NAMES"]
 
 
 class LinQuadBox:
@@ -175,13 +191,13 @@ def cmaes_parameters(n: int, settings: dict) -> dict:
     of waypoints) for n in c_c and c_cov, as Table 1 of Reda et al. (2025)
     writes them; the default "search" uses the search dimension n = 2 nd.
 
-    >>> p = cmaes_parameters(10, CMAES.defaults)
+    >>> p = cmaes_parameters(10, CMAES_DEFAULTS)
     >>> p["popsize"], p["mu"], round(p["cc"], 4), round(p["c_cov"], 5), round(p["damps"], 2)
     (10, 5, 0.2857, 0.01535, 4.5)
-    >>> q = cmaes_parameters(10, {**CMAES.defaults, "rate_dimension": "waypoints"})
+    >>> q = cmaes_parameters(10, {**CMAES_DEFAULTS, "rate_dimension": "waypoints"})
     >>> round(q["cc"], 4), round(q["c_cov"], 5), q["popsize"]
     (0.4444, 0.04861, 10)
-    >>> cmaes_parameters(10, {**CMAES.defaults, "popsize_factor": 10})["popsize"]
+    >>> cmaes_parameters(10, {**CMAES_DEFAULTS, "popsize_factor": 10})["popsize"]
     100
     """
     if settings["popsize"] is not None:
@@ -201,87 +217,351 @@ def cmaes_parameters(n: int, settings: dict) -> dict:
             "cs": float(cs), "damps": float(damps)}
 
 
+
+
+#: The settings shared by both implementations (this module's and ``CMAES-cma``).
+CMAES_DEFAULTS = {
+    "popsize": None,    # lambda; None = popsize_factor * (4 + floor(3 ln n))
+    "popsize_factor": 1,  # 10: the population of Heris's (Yarpiz) CMA-ES
+    "mu": None,         # parents; None = lambda // 2
+    "cc": None,         # None = 4 / (n + 4)
+    "c_cov": None,      # rank-one learning rate; None = 2 / (n + sqrt 2)^2
+    "cs": None,         # step-size cumulation; None = 4 / (n + 4)
+    "damps": None,      # d_sigma; None = 1 / c_sigma + 1
+    "sigma0": 0.3,      # initial step size as a fraction of (ub - lb)
+    "x0": "uniform",    # initial mean: uniform in the box or its centre
+    "restart": True,    # restart on the termination criteria while budget remains
+    "rate_dimension": "search",  # n in c_c, c_cov: the search dimension; "waypoints": nd = n / 2 (Table 1)
+}
+CMAES_CHOICES = {"x0": ("uniform", "centre"), "rate_dimension": ("search", "waypoints")}
+
+#: The termination criteria, in the order they are tested; a stop code k > 0 is STOP_NAMES[k - 1].
+STOP_NAMES = ("tolfun", "tolfunhist", "tolx", "tolupsigma", "conditioncov", "noeffectaxis",
+              "noeffectcoord", "tolstagnation", "tolflatfitness")
+TOLFUN, TOLFUNHIST, TOLX, TOLUPSIGMA, MAXCONDITION = 1e-11, 1e-12, 1e-11, 1e20, 1e14
+
+
+@njit(cache=True)
+def _sample(m: np.ndarray, sigma: float, BDT: np.ndarray, Z: np.ndarray, Y: np.ndarray, U: np.ndarray,
+            scale: np.ndarray, box: np.ndarray, X: np.ndarray) -> None:
+    """For every offspring k, in place: Y[k] = B D Z[k] (``BDT`` holds (B D)^T), U[k] = m + sigma Y[k]
+    (the genotype), and X[k] its point in the box: U[k] (ub - lb) mapped by :class:`LinQuadBox`
+    (constants ``box``), then clipped (a guard against NaN and round-off, as :func:`clip`)."""
+    lam, n = Z.shape
+    for k in range(lam):
+        for i in range(n):
+            Y[k, i] = 0.0
+        for j in range(n):
+            z = Z[k, j]
+            for i in range(n):                 # contiguous in i: vectorised
+                Y[k, i] += BDT[j, i] * z
+        for i in range(n):
+            U[k, i] = m[i] + sigma * Y[k, i]
+            X[k, i] = U[k, i] * scale[i]
+    _linquad_inplace(X, box)
+    for k in range(lam):
+        for i in range(n):
+            lo, hi = box[7, i], box[8, i]
+            x = X[k, i]
+            if not x >= lo:                    # NaN too
+                x = lo
+            elif x > hi:
+                x = hi
+            X[k, i] = x
+
+
+@njit(cache=True)
+def _ring_range(h: np.ndarray, filled: int) -> float:
+    lo, hi = np.inf, -np.inf
+    for i in range(filled):
+        lo = min(lo, h[i])
+        hi = max(hi, h[i])
+    return hi - lo
+
+
+@njit(cache=True)
+def _ring_median(h: np.ndarray, start: int, count: int) -> float:
+    L = h.size
+    t = np.empty(count)
+    for i in range(count):
+        t[i] = h[(start + i) % L]
+    return np.median(t)
+
+
+@njit(cache=True)
+def _tell(f, Y, w, m, ps, pc, C, B, D, BDT, p, s, hist, stag_best, stag_med) -> int:
+    """One generation's update from the costs ``f`` of the offspring ``Y`` (the module
+    docstring), in place; returns 0 or the code of the termination criterion that fired.
+
+    p = (c_c, c_cov, c_sigma, d_sigma, mu_eff, chi_n, eigen gap in generations, sigma_0);
+    s = (sigma, generation, generation of the last eigendecomposition, flat-fitness count)."""
+    lam, n = Y.shape
+    mu = w.size
+    cc, c1, cs, damps, mueff, chin, gap, sigma0 = p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]
+    sigma = s[0]
+    g = int(s[1])
+    order = np.argsort(f, kind="mergesort")
+    yw = np.zeros(n)
+    for i in range(mu):
+        k = order[i]
+        for j in range(n):
+            yw[j] += w[i] * Y[k, j]
+    for j in range(n):
+        m[j] += sigma * yw[j]
+    # C^(-1/2) y_w = B D^-1 B^T y_w
+    t = np.zeros(n)
+    for a in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += B[j, a] * yw[j]
+        t[a] = acc / D[a]
+    a_s = math.sqrt(cs * (2.0 - cs) * mueff)
+    nps2 = 0.0
+    for i in range(n):
+        acc = 0.0
+        for a in range(n):
+            acc += B[i, a] * t[a]
+        ps[i] = (1.0 - cs) * ps[i] + a_s * acc
+        nps2 += ps[i] * ps[i]
+    nps = math.sqrt(nps2)
+    hsig = 1.0 if nps / math.sqrt(1.0 - (1.0 - cs) ** (2 * (g + 1))) / chin < 1.4 + 2.0 / (n + 1) else 0.0
+    a_c = hsig * math.sqrt(cc * (2.0 - cc) * mueff)
+    for i in range(n):
+        pc[i] = (1.0 - cc) * pc[i] + a_c * yw[i]
+    keep = 1.0 - c1 * (1.0 - (1.0 - hsig) * cc * (2.0 - cc))
+    for i in range(n):
+        for j in range(n):
+            C[i, j] = keep * C[i, j] + c1 * pc[i] * pc[j]
+    sigma *= math.exp(min(1.0, cs / damps * (nps / chin - 1.0)))
+    g += 1
+    s[0] = sigma
+    s[1] = g
+    if g - s[2] >= gap:
+        for i in range(n):
+            for j in range(i + 1, n):
+                v = 0.5 * (C[i, j] + C[j, i])
+                C[i, j] = v
+                C[j, i] = v
+        vals, vecs = np.linalg.eigh(C)
+        if vals[0] <= 0.0:
+            return 5                                   # conditioncov: C lost definiteness
+        for a in range(n):
+            D[a] = math.sqrt(vals[a])
+            for i in range(n):
+                B[i, a] = vecs[i, a]
+                BDT[a, i] = vecs[i, a] * D[a]
+        s[2] = g
+
+    # histories: best f per generation (tolfun), best and median over the stagnation window
+    fbest = f[order[0]]
+    Lf = hist.size
+    hist[(g - 1) % Lf] = fbest
+    filled = min(g, Lf)
+    Ls = stag_best.size
+    stag_best[(g - 1) % Ls] = fbest
+    stag_med[(g - 1) % Ls] = np.median(f)
+    hrange = _ring_range(hist, filled)
+    if f[order[lam - 1]] - fbest < TOLFUN and hrange < TOLFUN:
+        return 1
+    if filled > 9 and hrange < TOLFUNHIST:
+        return 2
+    small = True
+    for i in range(n):
+        if sigma * abs(pc[i]) >= TOLX or sigma * math.sqrt(C[i, i]) >= TOLX:
+            small = False
+            break
+    if small:
+        return 3
+    dmax, dmin = D.max(), D.min()
+    if sigma / sigma0 > TOLUPSIGMA * dmax:
+        return 4
+    if dmax > math.sqrt(MAXCONDITION) * dmin:
+        return 5
+    ax = g % n
+    same = True
+    for i in range(n):
+        if m[i] + 0.1 * sigma * BDT[ax, i] != m[i]:
+            same = False
+            break
+    if same:
+        return 6
+    for i in range(n):
+        if m[i] + 0.2 * sigma * math.sqrt(C[i, i]) == m[i]:
+            return 7
+    if g > Ls and g % max(1, Ls // 100) == 0:
+        k = max(1, int(0.2 * Ls))
+        new_b = _ring_median(stag_best, g - k, k)
+        old_b = _ring_median(stag_best, g - Ls, k)
+        new_m = _ring_median(stag_med, g - k, k)
+        old_m = _ring_median(stag_med, g - Ls, k)
+        if new_b >= old_b and new_m >= old_m:
+            return 8
+    if fbest == f[order[min(lam - 1, int(0.1 + lam / 4))]]:
+        s[3] += 1
+        if s[3] > 1:
+            return 9
+    else:
+        s[3] = 0
+    return 0
+
+
+#: The run's state lives in one float64 workspace, so that a generation costs two compiled calls
+#: of three arguments each (numba's dispatch costs about 1 us per array argument here, as much as
+#: the sampling itself). Its blocks, in order, with their sizes (n, lam, mu, Lf, Ls from ``L``):
+WORKSPACE = (("m", "n"), ("ps", "n"), ("pc", "n"), ("D", "n"), ("scale", "n"), ("C", "nn"), ("B", "nn"),
+             ("BDT", "nn"), ("Z", "ln"), ("Y", "ln"), ("U", "ln"), ("X", "ln"), ("f", "l"), ("w", "mu"),
+             ("p", "8"), ("s", "4"), ("hist", "Lf"), ("stag_best", "Ls"), ("stag_med", "Ls"))
+
+
+@njit(cache=True)
+def _views(W: np.ndarray, L: np.ndarray):
+    """The blocks of the workspace ``W`` (:data:`WORKSPACE`) as views; L = (n, lam, mu, Lf, Ls)."""
+    n, lam, mu, lf, ls = L[0], L[1], L[2], L[3], L[4]
+    o = 0
+    m = W[o:o + n]
+    o += n
+    ps = W[o:o + n]
+    o += n
+    pc = W[o:o + n]
+    o += n
+    D = W[o:o + n]
+    o += n
+    scale = W[o:o + n]
+    o += n
+    C = W[o:o + n * n].reshape((n, n))
+    o += n * n
+    B = W[o:o + n * n].reshape((n, n))
+    o += n * n
+    BDT = W[o:o + n * n].reshape((n, n))
+    o += n * n
+    Z = W[o:o + lam * n].reshape((lam, n))
+    o += lam * n
+    Y = W[o:o + lam * n].reshape((lam, n))
+    o += lam * n
+    U = W[o:o + lam * n].reshape((lam, n))
+    o += lam * n
+    X = W[o:o + lam * n].reshape((lam, n))
+    o += lam * n
+    f = W[o:o + lam]
+    o += lam
+    w = W[o:o + mu]
+    o += mu
+    p = W[o:o + 8]
+    o += 8
+    s = W[o:o + 4]
+    o += 4
+    hist = W[o:o + lf]
+    o += lf
+    stag_best = W[o:o + ls]
+    o += ls
+    stag_med = W[o:o + ls]
+    return m, ps, pc, D, scale, C, B, BDT, Z, Y, U, X, f, w, p, s, hist, stag_best, stag_med
+
+
+def workspace_size(n: int, lam: int, mu: int, lf: int, ls: int) -> int:
+    size = {"n": n, "nn": n * n, "ln": lam * n, "l": lam, "mu": mu, "8": 8, "4": 4, "Lf": lf, "Ls": ls}
+    return sum(size[k] for _, k in WORKSPACE)
+
+
+@njit(cache=True)
+def _ask_ws(W: np.ndarray, L: np.ndarray, box: np.ndarray) -> None:
+    """:func:`_sample` on the workspace (the normals already in its block Z)."""
+    m, ps, pc, D, scale, C, B, BDT, Z, Y, U, X, f, w, p, s, hist, sb, sm = _views(W, L)
+    _sample(m, s[0], BDT, Z, Y, U, scale, box, X)
+
+
+@njit(cache=True)
+def _tell_ws(W: np.ndarray, L: np.ndarray, cost: np.ndarray) -> int:
+    """:func:`_tell` on the workspace with the offspring's costs ``cost``."""
+    m, ps, pc, D, scale, C, B, BDT, Z, Y, U, X, f, w, p, s, hist, sb, sm = _views(W, L)
+    for k in range(f.size):
+        f[k] = cost[k]
+    return _tell(f, Y, w, m, ps, pc, C, B, D, BDT, p, s, hist, sb, sm)
+
+
 @register
 class CMAES(AskTellPlanner):
-    """CMA-ES (Hansen & Ostermeier 2001) on ``cma``; ``None`` settings take the
-    formulas of :func:`cmaes_parameters`."""
+    """CMA-ES (Hansen & Ostermeier 2001), compiled (the module docstring); ``None`` settings
+    take the formulas of :func:`cmaes_parameters`. ``CMAES-cma`` runs the same strategy
+    through the ``cma`` package."""
 
     name = "CMAES"
     family = "metaheuristic"
     reference = ("N. Hansen, A. Ostermeier, Completely Derandomized Self-Adaptation in "
                  "Evolution Strategies, Evolutionary Computation 9(2):159-195, 2001")
     kind = "waypoint"
-    defaults = {
-        "popsize": None,    # lambda; None = popsize_factor * (4 + floor(3 ln n))
-        "popsize_factor": 1,  # 10: the population of Heris's (Yarpiz) CMA-ES
-        "mu": None,         # parents; None = lambda // 2
-        "cc": None,         # None = 4 / (n + 4)
-        "c_cov": None,      # rank-one learning rate; None = 2 / (n + sqrt 2)^2
-        "cs": None,         # step-size cumulation; None = 4 / (n + 4)
-        "damps": None,      # d_sigma; None = 1 / c_sigma + 1
-        "rank_mu": False,   # add cma's rank-mu update (not in the 2001 algorithm)
-        "active": False,    # add cma's active (negative) update (not in the 2001 algorithm)
-        "sigma0": 0.3,      # initial step size as a fraction of (ub - lb)
-        "x0": "uniform",    # initial mean: uniform in the box or its centre
-        "restart": True,    # restart on cma's termination criteria while budget remains
-        "rate_dimension": "search",  # n in c_c, c_cov: the search dimension; "waypoints": nd = n / 2 (Table 1)
-    }
-    choices = {"x0": ("uniform", "centre"), "rate_dimension": ("search", "waypoints")}
+    defaults = dict(CMAES_DEFAULTS)
+    choices = dict(CMAES_CHOICES)
 
     def setup(self, problem: Problem, rng: np.random.Generator) -> None:
-        import cma
-
-        self._cma = cma
         self.problem = problem
         self.lb, self.ub = problem.lb, problem.ub
         self.n = problem.dim
         self.params = cmaes_parameters(self.n, self.settings)
-        self._box = LinQuadBox(self.lb, self.ub)   # coordinate-wise, broadcast over the population
+        self._box = LinQuadBox(self.lb, self.ub)
+        self._scale = self.ub - self.lb
         self.restarts = 0
         self.info["restarts"] = 0
+        self.info["stops"] = {}
         self.info.update({k: v for k, v in self.params.items()})
         self._new_es()
 
-    def _randn(self, *shape) -> np.ndarray:
-        return self.rng.standard_normal(shape)
-
     def _new_es(self) -> None:
-        s, p = self.settings, self.params
+        s, p, n = self.settings, self.params, self.n
         if s["x0"] == "centre":
             x0 = 0.5 * (self.lb + self.ub)
         else:
-            x0 = self.lb + self.rng.random(self.n) * (self.ub - self.lb)
-        opts = {
-            "popsize": p["popsize"], "CMA_mu": p["mu"],
-            "CMA_rankmu": 1.0 if s["rank_mu"] else 0.0, "CMA_active": bool(s["active"]),
-            "CMA_stds": (self.ub - self.lb).tolist(),
-            "randn": self._randn, "seed": np.nan,
-            "maxfevals": np.inf, "maxiter": np.inf,
-            "verbose": -9, "verb_disp": 0, "verb_log": 0,
-        }
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            es = self._cma.CMAEvolutionStrategy(x0.tolist(), float(s["sigma0"]), opts)
-        es.cc_dynamic = p["cc"]          # c_c
-        es.c1_dynamic = p["c_cov"]       # c_cov of the rank-one update
-        es.adapt_sigma.cs = p["cs"]      # c_sigma
-        es.adapt_sigma.damps = p["damps"]  # d_sigma
-        self.es = es
+            x0 = self.lb + self.rng.random(n) * (self.ub - self.lb)
+        lam, mu = p["popsize"], p["mu"]
+        w = math.log((lam + 1) / 2.0) - np.log(np.arange(1, mu + 1))
+        w = w / w.sum()
+        mueff = 1.0 / float(np.sum(w * w))
+        chin = math.sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n))
+        sigma0 = float(s["sigma0"])
+        lf = 10 + int(math.ceil(30.0 * n / lam))              # tolfun's history of best values
+        ls = int(100 + 100 * n ** 1.5 / lam)                  # tolstagnation's window
+        self._L = np.array([n, lam, mu, lf, ls], dtype=np.int64)
+        self._W = np.zeros(workspace_size(n, lam, mu, lf, ls))
+        (self._m, _, _, D, scale, C, B, BDT, self._Z, _, _, self._X, _, wv, pv, sv, _, _, _) = \
+            _views(self._W, self._L)
+        self._m[:] = x0 / self._scale
+        D[:] = 1.0
+        scale[:] = self._scale
+        C[:], B[:], BDT[:] = np.eye(n), np.eye(n), np.eye(n)
+        wv[:] = w
+        pv[:] = [p["cc"], p["c_cov"], p["cs"], p["damps"], mueff, chin, 0.5 / (n * p["c_cov"]), sigma0]
+        sv[:] = [sigma0, 0.0, 0.0, 0.0]
+        self._C, self._s = C, sv
+
+    @property
+    def sigma(self) -> float:
+        return float(self._s[0])
+
+    @property
+    def mean(self) -> np.ndarray:
+        """The distribution's mean in the box's coordinates."""
+        return self._m * self._scale
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """sigma^2 C in the box's coordinates."""
+        return self.sigma ** 2 * self._C * np.outer(self._scale, self._scale)
 
     def to_box(self, G) -> np.ndarray:
-        """Genotypes (lambda, n) -> points in the box (cma's linear-quadratic box map)."""
+        """Genotypes (lambda, n) in the box's coordinates -> points in the box (cma's map)."""
         return clip(self._box(G), self.lb, self.ub)   # the clip only guards against NaN / round-off
 
     def ask(self) -> np.ndarray:
-        self._geno = self.es.ask()        # cma's list of lambda arrays, told back unchanged
-        return self.to_box(self._geno)
+        self.rng.standard_normal(out=self._Z)      # the generation's (lambda, n) normals
+        _ask_ws(self._W, self._L, self._box._consts)
+        return self._X
 
     def tell(self, X: np.ndarray, f: np.ndarray) -> None:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            self.es.tell(self._geno, np.asarray(f, dtype=float).tolist())
-            stop = self.es.stop()
-        if stop:
+        code = _tell_ws(self._W, self._L, np.asarray(f, dtype=float))
+        if code:
+            reason = STOP_NAMES[code - 1]
+            self.info["stops"][reason] = self.info["stops"].get(reason, 0) + 1
+            self.stop_reason = reason
             if not self.settings["restart"]:
                 self.done = True
                 return

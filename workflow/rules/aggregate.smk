@@ -10,7 +10,9 @@ rule aggregate:
     log:
         f"{LOGS}/aggregate.log",
     shell:
-        "python -m rp2b aggregate {output} {input} > {log} 2>&1"
+        # a damaged job output stops here with an error naming the file and how to redo it, shown
+        # on the terminal as well as in the log
+        "python -m rp2b aggregate {output} {input} > {log} 2>&1 || {{ cat {log} >&2; exit 1; }}"
 
 
 rule suites:

@@ -88,6 +88,8 @@ properties:
                 name: {type: string, pattern: "^[A-Za-z0-9_.=+ -]+$"}
                 planner: {type: string}
                 settings: {type: object}
+                maps: {$ref: "#/definitions/names", description: "this configuration's maps (a subset of the study's; default: the study's)"}
+                runs: {type: integer, minimum: 1, description: "this configuration's runs, the first of the study's seeds (default: the study's)"}
   suites:
     type: object
     description: "comparison suites of the statistics (see docs/statistics.md)"
