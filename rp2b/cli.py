@@ -12,6 +12,7 @@ Commands:
   run-job ...             one pipeline job: a planner on maps over several runs
   aggregate OUT JOB...    job outputs -> the tidy results table (Parquet)
   bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical
+  estimate CONFIG         an experiment's jobs, runs and expected time [--cores N] (rp2b/estimate.py)
 """
 from __future__ import annotations
 
@@ -181,6 +182,11 @@ def cmd_aggregate(args) -> int:
     return 0
 
 
+def cmd_estimate(args) -> int:
+    from .estimate import main as estimate_main
+    return estimate_main(args)
+
+
 BENCH_SUITES = {
     "cost": "rp2b.bench",
     "evaluate": "rp2b.bench_evaluate",
@@ -262,6 +268,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("aggregate", help="job outputs -> one tidy Parquet table")
     sp.add_argument("out")
     sp.add_argument("jobs", nargs="+")
+    sp = sub.add_parser("estimate", help="an experiment's jobs, runs and expected time on this machine")
+    from .estimate import add_arguments as estimate_arguments
+    estimate_arguments(sp)
     sp = sub.add_parser("bench", help="speed benchmarks (extra arguments go to the suite)")
     sp.add_argument("--suite", choices=sorted(BENCH_SUITES), default="cost")
     return p
@@ -279,7 +288,7 @@ def _run(argv) -> tuple[str, int]:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     handlers = {"maps": cmd_maps, "show": cmd_show, "gallery": cmd_gallery, "evaluate": cmd_evaluate,
                 "planners": cmd_planners, "run": cmd_run, "run-job": cmd_run_job,
-                "aggregate": cmd_aggregate}
+                "aggregate": cmd_aggregate, "estimate": cmd_estimate}
     try:
         if args.command == "bench":
             return args.command, cmd_bench(args, rest)

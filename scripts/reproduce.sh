@@ -13,6 +13,18 @@ exp=${1:-quick}
 [ -f "config/$exp.yaml" ] || { echo "error: no experiment config/$exp.yaml (have: $(ls config/*.yaml | xargs -n1 basename | sed 's/.yaml//' | tr '\n' ' '))" >&2; exit 2; }
 bash scripts/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
+# what is about to run: jobs, runs (those already recorded count as done) and the expected time
+# from the per-run times measured on this machine (rp2b/data/run_times.csv)
+cores=$(nproc)
+for ((i = 1; i <= $#; i++)); do
+  case ${!i} in
+    --cores|-c) j=$((i + 1)); cores=${!j} ;;
+    --cores=*) cores=${!i#--cores=} ;;
+  esac
+done
+[[ $cores =~ ^[0-9]+$ ]] || cores=$(nproc)
+echo "experiment $exp:"
+python -m rp2b estimate "config/$exp.yaml" --cores "$cores" | sed 's/^/  /' || true
 start=$(date +%s)
 # profiles/default, unless another profile is given: then that profile alone
 # (snakemake would otherwise also load profiles/default as the workflow

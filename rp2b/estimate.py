@@ -1,0 +1,217 @@
+"""How long an experiment takes: its jobs, the runs they hold, and the CPU and wall time expected
+from per-run times measured on this machine.
+
+The per-run times are a table of (planner, map) -> mean wall seconds of one run at the full budget
+(``rp2b/data/run_times.csv``, made with ``python -m rp2b estimate --write-times`` from a finished
+experiment's runs; its header says which experiment, commit and machine). An experiment's expected
+work is, over its jobs, the sum of (runs still to do) x (that time), scaled by the budget for
+the waypoint planners (a run's work grows with its evaluations; the classical planners' does not),
+plus a process start-up per job. A configuration of a planner (the rl study's, the sensitivity
+study's settings) counts at its planner's time; a warm-start pair at twice it. A (planner, map)
+the table lacks counts at the median time of the planners it has on that map, and is reported.
+
+Runs already recorded under the experiment's results (``results/<name>/runs/``) count as done, so
+a resumed experiment says what is left.
+
+    python -m rp2b estimate config/paper.yaml [--cores 2] [--times FILE] [--results DIR]
+    python -m rp2b estimate --write-times rp2b/data/run_times.csv --from results/paper/runs.parquet
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .pipeline import Experiment, Job
+
+__all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
+           "runs_done"]
+
+#: The committed per-run times.
+RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
+#: CPU seconds of one job process's start-up (imports, registry, compiled kernels from numba's
+#: cache), measured with scripts/measure_startup.py.
+STARTUP_S = 0.9
+
+
+@dataclass
+class Estimate:
+    jobs: int
+    runs: int
+    runs_done: int
+    work_s: dict = field(default_factory=dict)     # study -> CPU seconds of the runs still to do
+    startup_s: float = 0.0
+    missing: list = field(default_factory=list)    # (planner, map) the table lacks
+
+    @property
+    def cpu_s(self) -> float:
+        return sum(self.work_s.values()) + self.startup_s
+
+    def wall_s(self, cores: int) -> float:
+        return self.cpu_s / max(1, int(cores))
+
+    def summary(self, cores: int, source: str = "") -> str:
+        studies = ", ".join(f"{k} {v / 3600:.2f}" for k, v in self.work_s.items())
+        done = f"; {self.runs_done} of {self.runs} runs already done" if self.runs_done else ""
+        lines = [f"{self.jobs} jobs, {self.runs} runs{done}",
+                 f"estimated work {self.cpu_s / 3600:.1f} CPU h ({studies}; start-up {self.startup_s / 3600:.2f}): "
+                 f"about {_hours(self.wall_s(cores))} wall on {cores} core{'s' if cores != 1 else ''}"]
+        if source:
+            lines.append(f"(per-run times: {source})")
+        if self.missing:
+            names = sorted({p for p, _ in self.missing})
+            lines.append(f"no measured time for {', '.join(names)} ({len(self.missing)} planner-map pairs): "
+                         f"counted at the median of the other planners on the map")
+        return "\n".join(lines)
+
+
+def _hours(s: float) -> str:
+    h, m = divmod(int(round(s / 60)), 60)
+    return f"{h} h {m:02d} min" if h else f"{m} min"
+
+
+def times_from_runs(runs: pd.DataFrame) -> pd.DataFrame:
+    """Mean wall seconds per run at the full budget of each (planner, map) in a tidy run table: the
+    main study's runs, and the rl study's for planners that run only there (the literal variants);
+    times at a fraction of the budget are scaled up to the full budget for the waypoint planners."""
+    from .registry import REGISTRY, load_all
+    load_all()
+    d = runs[(runs["status"] == "ok") & np.isfinite(runs["wall_time"])]
+    main = d[d["study"] == "main"]
+    extra = d[(d["study"] == "rl") & ~d["planner"].isin(set(main["planner"]))
+              & (d["variant"] == d["planner"])]
+    d = pd.concat([main, extra])
+    scale = d["budget_scale"].where(d["budget_scale"] > 0, 1.0)
+    kind = d["planner"].map(lambda p: REGISTRY[p].kind if p in REGISTRY else "waypoint")
+    secs = np.where(kind == "waypoint", d["wall_time"] / scale, d["wall_time"])
+    t = pd.DataFrame({"planner": d["planner"], "map": d["map"], "seconds": secs})
+    out = t.groupby(["planner", "map"]).agg(seconds=("seconds", "mean"), runs=("seconds", "size")).reset_index()
+    return out
+
+
+def write_times(times: pd.DataFrame, path: str | Path, source: str) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    head = "".join(f"# {line}\n" for line in source.splitlines())
+    path.write_text(head + times.to_csv(index=False, float_format="%.4g"))
+
+
+def load_times(path: str | Path = RUN_TIMES) -> tuple[pd.DataFrame, str]:
+    """The per-run time table and its provenance (the header's comment lines)."""
+    path = Path(path)
+    lines = path.read_text().splitlines()
+    source = " ".join(line[1:].strip() for line in lines if line.startswith("#"))
+    t = pd.read_csv(path, comment="#")
+    missing = {"planner", "map", "seconds"} - set(t.columns)
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(sorted(missing))}; expected planner, map, seconds")
+    return t, source
+
+
+def runs_done(job: Job, run_dir: Path) -> int:
+    """Run records of ``job`` already written under its run folder (a pipeline job's records are
+    ``<run_dir>/<map>/run<i>[_cold|_warm].json``)."""
+    n = 0
+    lo, hi = (int(x) for x in job.runs.split("-"))
+    for m in job.maps:
+        d = run_dir / m
+        if not d.is_dir():
+            continue
+        for i in range(lo, hi + 1):
+            names = (f"run{i}_cold.json", f"run{i}_warm.json") if job.warm_start else (f"run{i}.json",)
+            n += sum((d / f).exists() for f in names)
+    return n
+
+
+def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None = None,
+             startup_s: float = STARTUP_S) -> Estimate:
+    from .registry import REGISTRY
+    per = {(p, m): s for p, m, s in zip(times["planner"], times["map"], times["seconds"])}
+    by_map = times.groupby("map")["seconds"].median().to_dict()
+    fallback = float(times["seconds"].median()) if len(times) else 1.0
+    est = Estimate(jobs=len(exp.jobs), runs=0, runs_done=0)
+    missing = set()
+    jobs_left = 0
+    for job in exp.jobs:
+        lo, hi = (int(x) for x in job.runs.split("-"))
+        per_map_runs = (hi - lo + 1) * (2 if job.warm_start else 1)
+        total = per_map_runs * len(job.maps)
+        done = 0
+        if results is not None:
+            middle = job.variant_slug if job.study in ("sensitivity", "rl") else job.slug
+            done = runs_done(job, Path(results) / "runs" / job.study / middle)
+        est.runs += total
+        est.runs_done += done
+        if done < total:
+            jobs_left += 1
+        waypoint = REGISTRY[job.planner].kind == "waypoint" if job.planner in REGISTRY else True
+        scale = exp.budget_scale if waypoint else 1.0
+        left = (total - done) / total if total else 0.0
+        w = 0.0
+        for m in job.maps:
+            s = per.get((job.planner, m))
+            if s is None or not math.isfinite(s):
+                missing.add((job.planner, m))
+                s = by_map.get(m, fallback)
+            w += s * scale * per_map_runs
+        est.work_s[job.study] = est.work_s.get(job.study, 0.0) + w * left
+    est.startup_s = jobs_left * startup_s
+    est.missing = sorted(missing)
+    return est
+
+
+def main(args) -> int:
+    import yaml
+
+    from .pipeline import ConfigError, resolve
+    if args.write_times:
+        if not args.source:
+            print("error: --write-times needs --from RUNS.parquet (a finished experiment's tidy table)")
+            return 2
+        runs = pd.read_parquet(args.source)
+        t = times_from_runs(runs)
+        exp = str(runs["experiment"].iloc[0]) if len(runs) else "?"
+        from .runner import software_versions
+        src = (f"Mean wall seconds of one run at the full budget, per (planner, map), from {args.source}\n"
+               f"(experiment {exp}: {int(t['runs'].sum())} runs; {args.note or 'this machine'}).\n"
+               f"Made with: python -m rp2b estimate --write-times {args.write_times} --from {args.source}\n"
+               f"Software: {', '.join(f'{k} {v}' for k, v in sorted(software_versions().items()))}")
+        write_times(t, args.write_times, src)
+        print(f"{args.write_times}: {len(t)} planner-map times from {int(t['runs'].sum())} runs")
+        return 0
+    if not args.config:
+        print("error: give an experiment config (config/NAME.yaml)")
+        return 2
+    cfg_path = Path(args.config)
+    if not cfg_path.exists():
+        print(f"error: {cfg_path}: no such experiment config")
+        return 2
+    try:
+        exp = resolve(yaml.safe_load(cfg_path.read_text()), base_dir=cfg_path.parent.parent)
+    except ConfigError as e:
+        print(f"error: {cfg_path}: {e}")
+        return 2
+    tpath = Path(args.times) if args.times else RUN_TIMES
+    if not tpath.exists():
+        print(f"{len(exp.jobs)} jobs; no per-run time table ({tpath}) to estimate their time from")
+        return 0
+    times, source = load_times(tpath)
+    results = Path(args.results) if args.results else Path("results") / exp.name
+    est = estimate(exp, times, results=results if results.is_dir() else None, startup_s=args.startup)
+    print(est.summary(args.cores, source))
+    return 0
+
+
+def add_arguments(sp) -> None:
+    sp.add_argument("config", nargs="?", help="the experiment (config/NAME.yaml)")
+    sp.add_argument("--cores", type=int, default=2, help="cores the jobs run on (default 2)")
+    sp.add_argument("--times", help=f"per-run time table (default {RUN_TIMES.relative_to(Path(__file__).parents[1])})")
+    sp.add_argument("--results", help="the experiment's results folder, for the runs already done "
+                                      "(default results/<experiment>)")
+    sp.add_argument("--startup", type=float, default=STARTUP_S, help="CPU seconds per job process")
+    sp.add_argument("--write-times", metavar="OUT", help="write a per-run time table instead")
+    sp.add_argument("--from", dest="source", metavar="RUNS.parquet", help="with --write-times: the runs")
+    sp.add_argument("--note", help="with --write-times: the machine or circumstances, for the header")

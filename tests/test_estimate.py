@@ -1,0 +1,95 @@
+"""The experiment estimate (rp2b/estimate.py): the work of every job from per-run times, scaled by
+the budget, with the runs already done left out."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from rp2b.estimate import estimate, load_times, runs_done, times_from_runs, write_times
+from rp2b.pipeline import resolve
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _exp(**over):
+    cfg = {"experiment": "est", "planners": ["DE", "A*"], "maps": ["M1", "M2"], "runs": 3,
+           "budget_scale": 0.5, "base_seed": 1, "maps_per_job": {"default": 1, "classical": 2}}
+    cfg.update(over)
+    return resolve(cfg)
+
+
+TIMES = pd.DataFrame({"planner": ["DE", "DE", "A*", "A*"], "map": ["M1", "M2", "M1", "M2"],
+                      "seconds": [2.0, 4.0, 0.1, 0.3]})
+
+
+def test_work_is_runs_times_the_per_run_time_scaled_by_the_budget_for_waypoint_planners():
+    e = estimate(_exp(), TIMES, startup_s=1.0)
+    assert e.jobs == 3 and e.runs == 12 and e.runs_done == 0
+    # DE: 3 runs x (2 + 4) s x 0.5 budget; A*: 3 runs x (0.1 + 0.3) s, unscaled (a polyline planner)
+    assert e.work_s["main"] == pytest.approx(3 * 6 * 0.5 + 3 * 0.4)
+    assert e.startup_s == 3.0 and e.cpu_s == pytest.approx(9 + 1.2 + 3)
+    assert e.wall_s(2) == pytest.approx(e.cpu_s / 2) and not e.missing
+
+
+def test_a_missing_planner_counts_at_the_maps_median_and_is_named():
+    e = estimate(_exp(planners=["DE", "GWO"]), TIMES, startup_s=0.0)
+    assert {p for p, _ in e.missing} == {"GWO"}
+    med = TIMES.groupby("map")["seconds"].median()
+    assert e.work_s["main"] == pytest.approx(3 * 6 * 0.5 + 3 * 0.5 * (med["M1"] + med["M2"]))
+    assert "no measured time for GWO" in e.summary(2)
+
+
+def test_recorded_runs_count_as_done(tmp_path):
+    exp = _exp()
+    d = tmp_path / "runs" / "main" / "DE" / "M1"
+    d.mkdir(parents=True)
+    for i in (0, 2):
+        (d / f"run{i}.json").write_text("{}")
+    de_m1 = next(j for j in exp.jobs if j.planner == "DE" and j.maps == ["M1"])
+    assert runs_done(de_m1, tmp_path / "runs" / "main" / "DE") == 2
+    e = estimate(exp, TIMES, results=tmp_path, startup_s=0.0)
+    assert e.runs_done == 2
+    assert e.work_s["main"] == pytest.approx(1 * 2 * 0.5 + 3 * 4 * 0.5 + 3 * 0.4)
+
+
+def test_warm_start_pairs_and_study_configurations_count_at_their_planners_time():
+    exp = _exp(planners=["DE"], maps=["M1"], studies={
+        "warm_start": {"enabled": True, "planner": "DQSMODE", "maps": ["M1"], "runs": 2},
+        "rl": {"enabled": True, "maps": ["M1"], "runs": 2, "reference": "MODE",
+               "configurations": [{"name": "MODE", "planner": "MODE"},
+                                  {"name": "x", "planner": "MODE", "settings": {"f_init": 0.7}, "runs": 1}]}})
+    t = pd.DataFrame({"planner": ["DE", "DQSMODE", "MODE"], "map": ["M1"] * 3, "seconds": [1.0, 3.0, 2.0]})
+    e = estimate(exp, t, startup_s=0.0)
+    assert e.work_s["warm_start"] == pytest.approx(2 * 2 * 3.0 * 0.5)     # cold + warm per run
+    assert e.work_s["rl"] == pytest.approx((2 + 1) * 2.0 * 0.5)
+
+
+def test_times_table_round_trip_and_from_runs(tmp_path):
+    runs = pd.DataFrame({"planner": ["DE", "DE", "A*"], "map": ["M1", "M1", "M1"], "study": "main",
+                         "variant": "", "status": "ok", "wall_time": [1.0, 3.0, 0.2],
+                         "budget_scale": [0.5, 0.5, 0.5]})
+    t = times_from_runs(runs)
+    got = dict(zip(zip(t["planner"], t["map"]), t["seconds"]))
+    assert got[("DE", "M1")] == pytest.approx(4.0) and got[("A*", "M1")] == pytest.approx(0.2)
+    write_times(t, tmp_path / "t.csv", "from a test\nsecond line")
+    back, source = load_times(tmp_path / "t.csv")
+    assert source == "from a test second line" and back["seconds"].tolist() == pytest.approx(t["seconds"].tolist())
+    (tmp_path / "bad.csv").write_text("planner,secs\nDE,1\n")
+    with pytest.raises(ValueError, match=r"bad.csv: missing column\(s\) map, seconds"):
+        load_times(tmp_path / "bad.csv")
+
+
+def test_the_command_prints_jobs_and_time(tmp_path):
+    cfg = tmp_path / "config" / "e.yaml"
+    cfg.parent.mkdir()
+    cfg.write_text(yaml.safe_dump({"experiment": "e", "planners": ["DE"], "maps": ["M1", "M2"], "runs": 2,
+                                   "budget_scale": 1.0}))
+    write_times(TIMES, tmp_path / "t.csv", "a test table")
+    r = subprocess.run([sys.executable, "-m", "rp2b", "estimate", str(cfg), "--times", str(tmp_path / "t.csv"),
+                        "--cores", "2", "--results", str(tmp_path / "none")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "2 jobs, 4 runs" in r.stdout and "wall on 2 cores" in r.stdout and "a test table" in r.stdout
