@@ -3,6 +3,7 @@
     python -m report tables STATS_DIR --out TABLES_DIR
     python -m report figures RUNS.parquet STATS_DIR [--suites SUITES.json] --out FIG_DIR [--maps M1,M2]
     python -m report html RUNS.parquet STATS_DIR TABLES_DIR FIG_DIR --out REPORT.html [--link]
+    python -m report paper-run RUNS.parquet --out docs/paper_run [--paper-like V.parquet ...]
 """
 from __future__ import annotations
 
@@ -30,12 +31,18 @@ def main(argv=None) -> int:
     h.add_argument("fig_dir")
     h.add_argument("--out", required=True)
     h.add_argument("--link", action="store_true", help="reference the PNGs by relative path instead of embedding")
+    pr = sub.add_parser("paper-run", help="the paper experiment's tables beside the paper's (docs/paper_run/)")
+    from .paper_run import add_arguments as paper_run_arguments
+    paper_run_arguments(pr)
     args = ap.parse_args(argv)
     log = lambda m: print(m, flush=True)  # noqa: E731
     if args.cmd == "tables":
         from .tables import build_tables
         build_tables(args.stats_dir, args.out, log=log)
         return 0
+    if args.cmd == "paper-run":
+        from .paper_run import main as paper_run_main
+        return paper_run_main(args)
     from stats.tidy import read_runs
     runs = read_runs(args.runs)
     if args.cmd == "figures":
