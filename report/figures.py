@@ -38,7 +38,7 @@ from stats.tidy import main_runs, map_order, trace_at  # noqa: E402
 
 __all__ = ["safe", "build_figures", "map_gallery", "violin", "convergence", "paths", "wilcoxon_bars",
            "cd_diagram", "page_figure", "sensitivity_figures", "warm_start_figure",
-           "warm_start_convergence", "rl_convergence", "rl_goal_share"]
+           "warm_start_convergence", "rl_convergence", "rl_goal_share", "ecdf_figure", "bayes_figure"]
 
 DPI = 110
 _CMAP = plt.get_cmap("tab20")
@@ -450,6 +450,51 @@ def rl_goal_share(table: pd.DataFrame, path: Path) -> Path | None:
     return _save(fig, path)
 
 
+
+def ecdf_figure(ecdf: pd.DataFrame, title: str, path: Path) -> Path | None:
+    """Runtime ECDF per algorithm against the budget fraction (log axis)."""
+    if not len(ecdf):
+        return None
+    final = ecdf.groupby("algorithm")["ecdf"].last().sort_values(ascending=False)
+    algs = list(final.index)
+    col = _colors(algs)
+    fig, ax = plt.subplots(figsize=(8.5, 5.2))
+    styles = ["-", "--", "-.", ":"]
+    for i, a in enumerate(algs):
+        g = ecdf[ecdf["algorithm"] == a].sort_values("fraction")
+        ax.step(g["fraction"], g["ecdf"], where="post", color=col[a], ls=styles[(i // 10) % 4], lw=1.6,
+                label=f"{a} ({final[a]:.2f})")
+    ax.set_xscale("log")
+    ax.set_ylim(0, 1)
+    ax.set_xlabel("evaluations / MaxFEs")
+    ax.set_ylabel("share of (map, target, run) reached")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return _save(fig, path)
+
+
+def bayes_figure(table: pd.DataFrame, title: str, path: Path) -> Path | None:
+    """Stacked bars of the Bayesian signed-rank posterior per pair: P(A better), P(practically
+    equivalent), P(B better)."""
+    if not len(table):
+        return None
+    t = table.iloc[::-1]
+    labels = [f"{a} vs {b}" for a, b in zip(t["a"], t["b"])]
+    fig, ax = plt.subplots(figsize=(8, 0.34 * len(t) + 1.4))
+    left = np.zeros(len(t))
+    for col, name, c in (("p_a_better", "A better", "tab:green"), ("p_equivalent", "practically equivalent",
+                                                                    "lightgray"), ("p_b_better", "B better", "tab:red")):
+        v = t[col].fillna(0).to_numpy()
+        ax.barh(labels, v, left=left, color=c, label=name)
+        left += v
+    ax.set_xlim(0, 1)
+    ax.set_xlabel(f"posterior probability (rope +-{100 * float(t['rope'].iloc[0]):g} % of the reference)")
+    ax.set_title(title)
+    ax.legend(fontsize=8, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.5 / (0.34 * len(t) + 1.4) - 0.06))
+    ax.tick_params(axis="y", labelsize=8)
+    return _save(fig, path)
+
 def _top(stats_dir: Path, suite: str, algs, k: int, with_traces: set) -> list:
     p = stats_dir / f"{suite}_friedman.csv"
     cand = [a for a in algs if a in with_traces]
@@ -521,6 +566,12 @@ def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cf
                             meta["method"], od / f"cd_{safe(name)}.png"),
                  f"Critical-difference diagram, {name} suite ({meta['method']}); linked algorithms are not "
                  f"significantly different.")
+        ep = sd / f"{name}_ecdf.csv"
+        if ep.exists():
+            done(ecdf_figure(pd.read_csv(ep), f"Runtime ECDF, {name} suite", od / f"ecdf_{safe(name)}.png"),
+                 f"Runtime ECDF of the {name} suite: the share of (map, target, run) triples reached by each "
+                 f"budget fraction; targets f_ref (1 + delta), delta log-spaced from 1e-4 to 10 (in the legend: "
+                 f"the share at the full budget). Planners without a convergence trace are left out.")
         log(f"figures: suite {name} done")
     if (sd / "page.json").exists():
         pj = json.loads((sd / "page.json").read_text())
@@ -558,6 +609,18 @@ def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cf
                  "Share of the iterations (with a collision-free path in the population) whose greedy rollout "
                  "reached the goal, per configuration of the rl study.")
         log("figures: rl study")
+    if (sd / "bayes.csv").exists():
+        bt = pd.read_csv(sd / "bayes.csv")
+        for g, gt in bt.groupby("group", sort=False):
+            done(bayes_figure(gt, f"Bayesian signed-rank test: {g}", od / f"bayes_{safe(g)}.png"),
+                 f"Bayesian signed-rank test ({g}) on per-map normalised median costs: posterior "
+                 f"probability that A is better, that the two are practically equivalent (within the rope), "
+                 f"that B is better.")
+        log("figures: bayesian tests")
+    if (sd / "rl_study_ecdf.csv").exists():
+        done(ecdf_figure(pd.read_csv(sd / "rl_study_ecdf.csv"), "Runtime ECDF, rl study configurations",
+                         od / "ecdf_rl_study.png"),
+             "Runtime ECDF of the rl study's configurations (common seeds; the ablations on their own maps).")
     (od / "figures.json").write_text(json.dumps(captions, indent=2) + "\n")
     log(f"figures: {len(captions)} files in {od}")
     return captions

@@ -40,7 +40,7 @@ def _table(df: pd.DataFrame, max_rows: int | None = None) -> str:
     body = "".join("<tr>" + "".join(f"<td>{_esc(format_value(v, str(c)))}</td>" for c, v in zip(d.columns, r))
                    + "</tr>" for r in d.itertuples(index=False))
     more = f"<p class='note'>{len(df) - len(d)} more rows in the CSV.</p>" if len(d) < len(df) else ""
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>{more}"
+    return f"<div class='scroll'><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>{more}"
 
 
 class _Images:
@@ -67,6 +67,41 @@ def _tau_text(ag: dict, col: str) -> str:
     return f"{col}: Kendall's tau = {r['tau']:.3f} (p = {r['pvalue']:.3g}, {r['n']} algorithms)"
 
 
+def _anytime_section(sd: Path, img, manifest: dict) -> str:
+    at = manifest.get("anytime") or {}
+    if not at:
+        return ""
+    o = at.get("options", {})
+    body = [f"<p>Beside the paper's fixed-budget tests, the anytime view of COCO (Hansen et al., IEEE TEVC "
+            f"26(6), 2022) and IOHprofiler: per map, targets f_ref (1 + delta) with delta log-spaced from "
+            f"{o.get('delta_min', 1e-4):g} to {o.get('delta_max', 10):g} ({o.get('n_targets', 51)} targets), "
+            f"f_ref the best cost of the reference experiment (stored for {at.get('reference_maps_stored', 0)} "
+            f"maps; the others take the best cost in this table). The runtime ECDF gives the share of (map, "
+            f"target, run) triples reached by each budget fraction; the AOCC of a run is the mean over the "
+            f"budget of its normalised log precision (0: at the reference from the start; smaller is better). "
+            f"The Bayesian signed-rank test (Benavoli et al., JMLR 18, 2017; baycomp) compares per-map "
+            f"normalised median costs (median - f_ref) / f_ref with a rope of +-{100 * o.get('rope', 0.01):g} % "
+            f"of the reference: it can say that two planners are practically equivalent, which most maps show "
+            f"for the good planners (docs/statistics.md). Planners without a convergence trace (the classical "
+            f"ones) have no ECDF or AOCC.</p>"]
+    for name in (at.get("suites") or {}):
+        body.append(f"<h3>Suite {_esc(name)}</h3>")
+        body.append(img(f"ecdf_{name}.png"))
+        p = sd / f"{name}_aocc_ranking.csv"
+        if p.exists():
+            body.append("<p>Friedman ranking on per-map median AOCC:</p>" + _table(pd.read_csv(p)))
+    if (sd / "bayes.csv").exists():
+        b = pd.read_csv(sd / "bayes.csv")
+        for g, gt in b.groupby("group", sort=False):
+            if g == "rl study":
+                continue                                  # shown in 'What the RL part adds'
+            body.append(f"<h3>Bayesian signed-rank test: {_esc(g)}</h3>")
+            safe_g = "".join(ch if ch.isalnum() or ch in "_.-" else "_" for ch in g)
+            body.append(img(f"bayes_{safe_g}.png", "80%"))
+            body.append("<details><summary>Table</summary>" + _table(gt) + "</details>")
+    return "".join(body)
+
+
 def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
     body = []
     if (sd / "rl_study.csv").exists():
@@ -86,6 +121,19 @@ def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
         if pm.exists():
             body.append("<details><summary>Per map</summary>" + _table(pd.read_csv(pm)) + "</details>")
     body.append(img("rl_convergence.png"))
+    if (sd / "rl_study_ecdf.csv").exists() or (sd / "bayes.csv").exists():
+        body.append("<h3>Anytime and practical equivalence</h3><p>Which configuration converges faster is read "
+                    "from the runtime ECDF (targets as in 'Anytime performance'); whether a configuration is "
+                    "really better than the reference, from the Bayesian signed-rank test on the paired runs' "
+                    "per-map medians. Page's test (the paper's) stays in the table above; it also \"finds\" faster "
+                    "convergence for the literal QSMODE, whose RL part produced nothing (docs/study_rl.md), so "
+                    "these two are the evidence.</p>")
+        body.append(img("ecdf_rl_study.png"))
+        if (sd / "bayes.csv").exists():
+            b = pd.read_csv(sd / "bayes.csv")
+            rb = b[b["group"] == "rl study"]
+            if len(rb):
+                body.append(img("bayes_rl_study.png", "80%") + _table(rb))
     if (sd / "rl_warm_cold.csv").exists():
         wc = pd.read_csv(sd / "rl_warm_cold.csv")
         if len(wc):
@@ -237,6 +285,11 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
         ws = pd.read_csv(sd / "warm_start_tests.csv")
         st.append("<h3>Cold against warm start</h3>" + (_table(ws) if len(ws) else "") + img("warm_start.png"))
     section("studies", "Convergence, sensitivity and warm start", "".join(st) or "<p>No study in the table.</p>")
+
+    # anytime performance and practical equivalence
+    at_body = _anytime_section(sd, img, manifest)
+    if at_body:
+        section("anytime", "Anytime performance and practical equivalence", at_body)
 
     # what the RL part adds
     rl_body = _rl_section(sd, td, img, manifest)

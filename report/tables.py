@@ -23,6 +23,13 @@ __all__ = ["format_value", "to_markdown", "to_latex", "write_table", "suite_tabl
            "build_tables"]
 
 
+#: Columns that hold counts: printed as integers even when a CSV read them as floats (a NaN elsewhere
+#: in the column makes pandas read a float column).
+COUNT_SUFFIXES = ("plus", "minus", "equal", "n", "n_runs", "better", "worse", "runs", "maps", "successes",
+                  "maps_at_80", "n_used")
+COUNT_COLUMNS = ("better", "equal", "worse", "maps", "runs", "maps_at_80", "successes")
+
+
 def format_value(v, col: str = "") -> str:
     """Text of one cell: ints as ints, p-values 3 significant digits, other floats 4 decimals."""
     if v is None or (isinstance(v, float) and math.isnan(v)) or v is pd.NA:
@@ -37,7 +44,8 @@ def format_value(v, col: str = "") -> str:
             or "_p_" in col
         if is_p:
             return f"{v:.3g}" if v >= 1e-3 or v == 0 else f"{v:.2e}"
-        if v.is_integer() and ("rank" in col and "mean" not in col or col.endswith(("plus", "minus", "equal", "n", "n_runs"))):
+        if v.is_integer() and ("rank" in col and "mean" not in col or col.endswith(COUNT_SUFFIXES)
+                               or col in COUNT_COLUMNS):
             return str(int(v))
         return f"{v:.4f}"
     return str(v)
@@ -160,6 +168,15 @@ def build_tables(stats_dir: str | Path, out: str | Path, log=print) -> list[str]
                                  f"{meta['method'].capitalize()} post-hoc p-values ({name}); "
                                  f"critical difference {meta['critical_difference']:.3f}")
         log(f"tables: suite {name}")
+    for name, info in manifest.get("suites", {}).items():
+        p = sd / f"{name}_aocc_ranking.csv"
+        if p.exists():
+            files += write_table(pd.read_csv(p), od, f"{name}_aocc_ranking",
+                                 f"Anytime ranking ({name}): Friedman on per-map median AOCC (smaller is better)")
+    if (sd / "bayes.csv").exists():
+        b = pd.read_csv(sd / "bayes.csv")
+        files += write_table(b, od, "bayes", "Bayesian signed-rank test with a rope on normalised per-map median "
+                                             "costs: P(A better), P(practically equivalent), P(B better)")
     if (sd / "table3.csv").exists():
         files += write_table(pd.read_csv(sd / "table3.csv"), od, "table3",
                              "Table 3: success rate (%) and best number of waypoints (start and goal included)"

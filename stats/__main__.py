@@ -3,6 +3,8 @@
     python -m stats all RUNS.parquet [--suites SUITES.json] --out STATS_DIR
     python -m stats check-ranking PRODUCED.csv EXPECTED.csv [--tolerance T] [--columns C,...]
     python -m stats synthetic OUT.parquet [--maps M1,M2] [--runs N] [--seed S]
+    python -m stats export-ioh RESULTS_DIR OUT_DIR          # the runs in IOHprofiler's format (stats/ioh.py)
+    python -m stats anytime-reference RUNS.parquet [--out stats/data/anytime_reference.csv] [--planners A,B]
 """
 from __future__ import annotations
 
@@ -30,6 +32,13 @@ def main(argv=None) -> int:
     s.add_argument("--maps", default=None)
     s.add_argument("--runs", type=int, default=5)
     s.add_argument("--seed", type=int, default=0)
+    e = sub.add_parser("export-ioh", help="the runs in IOHprofiler's format (IOHanalyzer, iohinspector)")
+    e.add_argument("results", help="an experiment's results folder (with runs.parquet) or a tidy table")
+    e.add_argument("out")
+    r = sub.add_parser("anytime-reference", help="store the per-map reference values of the anytime targets")
+    r.add_argument("runs", help="the reference experiment's tidy table (full budget)")
+    r.add_argument("--out", default=None, help="default stats/data/anytime_reference.csv")
+    r.add_argument("--planners", default=None, help="comma-separated reference set (default: every planner)")
     args = ap.parse_args(argv)
 
     if args.cmd == "all":
@@ -51,6 +60,24 @@ def main(argv=None) -> int:
             return 2
         print(res.report())
         return 0 if res.ok else 1
+    if args.cmd == "export-ioh":
+        from .ioh import main as ioh_main
+        return ioh_main(args)
+    if args.cmd == "anytime-reference":
+        from .anytime import REFERENCE_FILE, reference_values, write_reference
+        from .tidy import read_runs
+        runs = read_runs(args.runs)
+        planners = args.planners.split(",") if args.planners else None
+        ref = reference_values(runs, planners)
+        exp = ", ".join(sorted(set(runs["experiment"]))) or "?"
+        n = runs[runs["study"] == "main"].groupby(["planner", "map"])["run"].nunique().median()
+        out = args.out or REFERENCE_FILE
+        write_reference(ref, out, f"Anytime reference values: per map the best final cost of the main-study runs of "
+                                  f"{'the planners ' + args.planners if planners else 'every planner'} in {args.runs}\n"
+                                  f"(experiment {exp}, {n:g} runs per planner and map). Made with: "
+                                  f"python -m stats anytime-reference {args.runs}")
+        print(f"{out}: reference values of {len(ref)} maps")
+        return 0
     if args.cmd == "synthetic":
         from .synthetic import write_synthetic
         maps = args.maps.split(",") if args.maps else None

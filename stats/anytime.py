@@ -44,7 +44,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["DEFAULTS", "REFERENCE_FILE", "targets", "deltas", "reference_values", "load_reference",
+__all__ = ["DEFAULTS", "REFERENCE_FILE", "targets", "deltas", "reference_values", "load_reference", "reference_for",
            "write_reference", "AnytimeResult", "anytime", "budget_fractions"]
 
 #: Targets and budget grid; a suite's ``anytime`` options override them.
@@ -102,6 +102,14 @@ def load_reference(path: str | Path | None = None) -> pd.Series:
     if not {"map", "reference"} <= set(t.columns):
         raise ValueError(f"{path}: expected columns map, reference; got {', '.join(t.columns)}")
     return t.set_index("map")["reference"].astype(float)
+
+
+def reference_for(runs: pd.DataFrame, stored: pd.Series) -> pd.Series:
+    """map -> reference value: the stored one, else the best final cost in ``runs`` (main study)."""
+    d = runs[(runs["study"] == "main") & np.isfinite(runs["cost"])]
+    own = d.groupby("map")["cost"].min()
+    ok = stored[stored.index.isin(own.index) & np.isfinite(stored)]
+    return pd.concat([ok, own[~own.index.isin(ok.index)]])
 
 
 @dataclass

@@ -123,6 +123,78 @@ def suite_statistics(runs: pd.DataFrame, algorithms, reference: str | None = Non
     return out
 
 
+def _anytime_options(o: dict) -> dict:
+    return {"delta_min": float(o["anytime_delta_min"]), "delta_max": float(o["anytime_delta_max"]),
+            "n_targets": int(o["anytime_targets"])}
+
+
+def _anytime_and_bayes(runs, main, manifest, cfg, o, save_csv, notes, log) -> dict:
+    """ECDF, aRT, AOCC (and its ranking) per computed suite; the Bayesian signed-rank test of each
+    suite's reference against every other algorithm and of QSMODE and DQSMODE against MODE; the same
+    views of the rl study's configurations against its reference."""
+    from .anytime import anytime, load_reference, reference_for
+    from .bayesian import bayesian_pairs, normalised_scores
+    aopt = _anytime_options(o)
+    stored = load_reference()
+    ref = reference_for(main, stored)
+    kw = {"rope": float(o["rope"]), "nsamples": int(o["bayes_samples"])}
+    out: dict = {"options": {**aopt, **kw}, "suites": {}, "reference_maps_stored": int(stored.index.isin(ref.index).sum())}
+    bayes = []
+    for name, entry in manifest["suites"].items():
+        if not entry.get("computed"):
+            continue
+        algs = entry["algorithms"]
+        try:
+            at = anytime(main, algs, reference=ref, options=aopt)
+        except ValueError as e:
+            notes.append(f"anytime {name}: skipped ({e})")
+            continue
+        save_csv(at.ecdf, f"{name}_ecdf.csv")
+        save_csv(at.art, f"{name}_art.csv")
+        save_csv(at.aocc, f"{name}_aocc.csv")
+        rk = at.aocc_ranking(tie_tolerance=float(o["tie_tolerance"]))
+        save_csv(rk, f"{name}_aocc_ranking.csv")
+        notes.extend(f"anytime {name}: {n}" for n in at.notes)
+        scores = normalised_scores(main, ref, algs)
+        r = entry.get("reference")
+        if r:
+            bayes.append(bayesian_pairs(scores, [(r, a) for a in algs if a != r], group=name, **kw))
+        out["suites"][name] = {"algorithms_with_traces": list(at.aocc_median.columns), "maps": int(len(at.aocc_median))}
+        log(f"anytime {name}: {at.aocc_median.shape[1]} algorithms with traces, {len(at.aocc_median)} maps")
+    planners = set(main["planner"])
+    rl_pairs = [(p, "MODE") for p in ("QSMODE", "DQSMODE") if p in planners and "MODE" in planners]
+    if rl_pairs:
+        scores = normalised_scores(main, ref, ["MODE"] + [p for p, _ in rl_pairs])
+        bayes.append(bayesian_pairs(scores, rl_pairs, group="rl part (main study)", **kw))
+    rl = runs[runs["study"] == "rl"]
+    if len(rl):
+        cfg_ref = (cfg.get("rl_study") or {}).get("reference", "MODE")
+        d = rl.assign(planner=rl["variant"], study="main")
+        confs = list(dict.fromkeys(d["planner"]))
+        try:
+            at = anytime(d, confs, reference=ref, options=aopt)
+            save_csv(at.ecdf, "rl_study_ecdf.csv")
+            save_csv(at.aocc_ranking(tie_tolerance=float(o["tie_tolerance"])), "rl_study_aocc_ranking.csv")
+        except ValueError as e:
+            notes.append(f"anytime rl study: skipped ({e})")
+        if cfg_ref in confs:
+            rows = []
+            base = d[d["planner"] == cfg_ref]
+            for c in confs:
+                if c == cfg_ref:
+                    continue
+                dc = d[d["planner"] == c]
+                keys = set(zip(dc["map"], dc["run"]))
+                bc = base[[k in keys for k in zip(base["map"], base["run"])]]
+                sc = normalised_scores(pd.concat([bc, dc]), ref, [c, cfg_ref])
+                rows.append(bayesian_pairs(sc, [(c, cfg_ref)], group="rl study", **kw))
+            if rows:
+                bayes.append(pd.concat(rows, ignore_index=True))
+    if bayes:
+        save_csv(pd.concat(bayes, ignore_index=True), "bayes.csv")
+    return out
+
+
 def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
     """Compute everything configured in ``cfg`` (see :mod:`stats.suites`) and
     write it into ``out``. Returns the manifest (also ``manifest.json``)."""
@@ -207,6 +279,10 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
                       "friedman": s["friedman"].summary()})
         log(f"suite {name}: {len(algs)} algorithms, {s['median'].shape[0]} maps, "
             f"Friedman p = {s['friedman'].pvalue:.3g}")
+
+    # anytime performance and practical equivalence (stats/anytime.py, stats/bayesian.py)
+    if len(main):
+        manifest["anytime"] = _anytime_and_bayes(runs, main, manifest, cfg, o, save_csv, notes, log)
 
     # Page test on convergence traces
     pcfg = cfg.get("page")

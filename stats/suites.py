@@ -50,6 +50,12 @@ DEFAULT_OPTIONS = {
     "sr_on": "mean",              # SNE-SR's SR ranks per-map mean costs (spec); "median" as the paper's numbers
     "tie_tolerance": 1e-8,        # Friedman and SR ranks: values within this of each other tie (CEC convention)
     "tie_decimals": None,         # or round to this many decimals before ranking (4: the paper's printed precision)
+    # anytime measures and the Bayesian test (stats/anytime.py, stats/bayesian.py; docs/statistics.md)
+    "anytime_delta_min": 1e-4,    # targets f_ref (1 + delta), delta log-spaced from this ...
+    "anytime_delta_max": 10.0,    # ... up to this common upper value
+    "anytime_targets": 51,        # number of targets (ten per decade)
+    "rope": 0.01,                 # region of practical equivalence: +-1 % of the reference
+    "bayes_samples": 10000,       # posterior samples of the Bayesian signed-rank test
 }
 
 DEFAULT_SUITES = {
