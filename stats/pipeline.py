@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -282,7 +283,10 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
 
     # anytime performance and practical equivalence (stats/anytime.py, stats/bayesian.py)
     if len(main):
+        t0 = time.perf_counter()
         manifest["anytime"] = _anytime_and_bayes(runs, main, manifest, cfg, o, save_csv, notes, log)
+        manifest["anytime"]["seconds"] = round(time.perf_counter() - t0, 1)
+        log(f"anytime and Bayesian views: {manifest['anytime']['seconds']:.1f} s")
 
     # Page test on convergence traces
     pcfg = cfg.get("page")
