@@ -4,8 +4,9 @@
 experiment: quick
 description: all 50 maps, every planner, 3 runs, 10 % of MaxFEs
 planners: all
-# the paper-literal RL variants run in the rl study only; DQSMODE-first-learning and DWA-coarse-plan (earlier defaults) by name only
-exclude_planners: [QSMODE-literal, DQSMODE-literal, DQSMODE-first-learning, DWA-coarse-plan]
+# the paper-literal RL variants run in the rl study only; DQSMODE-first-learning and DWA-coarse-plan
+# (earlier defaults), DWA-noplan (no suite uses it) and CMAES-cma (the cma-based CMAES) by name only
+exclude_planners: [QSMODE-literal, DQSMODE-literal, DQSMODE-first-learning, DWA-coarse-plan, DWA-noplan, CMAES-cma]
 maps: all
 runs: 3
 base_seed: 2025

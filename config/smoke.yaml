@@ -4,8 +4,9 @@
 experiment: smoke
 description: one map per category, every planner, 2 runs, 2 % of MaxFEs
 planners: all
-# the paper-literal RL variants run in the rl study only; DQSMODE-first-learning and DWA-coarse-plan (earlier defaults) by name only
-exclude_planners: [QSMODE-literal, DQSMODE-literal, DQSMODE-first-learning, DWA-coarse-plan]
+# the paper-literal RL variants run in the rl study only; DQSMODE-first-learning and DWA-coarse-plan
+# (earlier defaults), DWA-noplan (no suite uses it) and CMAES-cma (the cma-based CMAES) by name only
+exclude_planners: [QSMODE-literal, DQSMODE-literal, DQSMODE-first-learning, DWA-coarse-plan, DWA-noplan, CMAES-cma]
 maps: [M1, M3, M14, M22, M45]
 runs: 2
 base_seed: 2025

@@ -1,19 +1,72 @@
 #!/usr/bin/env bash
-# Create .venv (Python 3.11) and install the project with pinned versions.
-# Idempotent: a second call only checks that everything is installed.
+# Create .venv and install the project with pinned versions. Idempotent: a
+# second call only checks that everything is installed.
+#
+# Python: 3.11, 3.12 or 3.13. PYTHON=python3.13 (a command or a path) chooses
+# one; otherwise the newest supported one found on PATH is taken. An existing
+# .venv of another Python is kept unless PYTHON names a different one.
+#
 # torch is pinned as 2.13.0, which a CPU-only build (2.13.0+cpu) also
 # satisfies; README.md says how to get one (PIP_EXTRA_INDEX_URL).
+# RP2B_NO_TORCH=1 installs everything but torch (a download of several GB
+# where no CPU build is at hand): only DQSMODE-literal needs it, and its tests
+# are then skipped, saying why.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python3.11}
-command -v "$PY" >/dev/null 2>&1 || PY=python3
+SUPPORTED="3.11 3.12 3.13"
+
+version_of() { "$1" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null; }
+supported() { case " $SUPPORTED " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
+
+if [ -n "${PYTHON:-}" ]; then
+  command -v "$PYTHON" >/dev/null 2>&1 || { echo "setup: PYTHON=$PYTHON: no such command; install Python 3.11, 3.12 or 3.13" >&2; exit 2; }
+  PY=$PYTHON
+else
+  PY=
+  for v in 3.13 3.12 3.11; do
+    if command -v "python$v" >/dev/null 2>&1 && [ "$(version_of "python$v")" = "$v" ]; then PY=python$v; break; fi
+  done
+  [ -n "$PY" ] || PY=python3
+fi
+ver=$(version_of "$PY" || true)
+if [ -z "$ver" ] || ! supported "$ver"; then
+  echo "setup: $PY is Python ${ver:-?}, which rp2b does not support: install Python 3.11, 3.12 or 3.13 (or set PYTHON=...)" >&2
+  exit 2
+fi
+
+if [ -x .venv/bin/python ]; then
+  have=$(version_of .venv/bin/python || true)
+  if [ -n "${PYTHON:-}" ] && [ "$have" != "$ver" ]; then
+    echo "setup: .venv has Python $have; PYTHON=$PYTHON is $ver: making .venv anew"
+    rm -rf .venv
+  else
+    ver=$have
+  fi
+fi
 if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv with $PY (Python $ver)"
   "$PY" -m venv .venv
 fi
 stamp=.venv/.rp2b-installed
-want=$(cat pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)
+want=$( (cat pyproject.toml constraints.txt; echo "no_torch=${RP2B_NO_TORCH:-0}") | sha256sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  echo "setup: installing the pinned packages into .venv (Python $ver)"
   .venv/bin/python -m pip install --quiet --upgrade pip
-  .venv/bin/python -m pip install --quiet -c constraints.txt -e ".[test]"
+  if [ "${RP2B_NO_TORCH:-0}" = 1 ]; then
+    # every pin but torch (and the CUDA libraries it would pull), then the project itself without
+    # its dependencies
+    grep -v -i -E '^(torch|nvidia-|triton)' constraints.txt > .venv/constraints-no-torch.txt
+    .venv/bin/python - <<'EOF' > .venv/requirements-no-torch.txt
+import tomllib
+p = tomllib.load(open("pyproject.toml", "rb"))["project"]
+deps = p["dependencies"] + p["optional-dependencies"]["test"]
+print("\n".join(d for d in deps if not d.lower().startswith("torch")))
+EOF
+    .venv/bin/python -m pip install --quiet -c .venv/constraints-no-torch.txt -r .venv/requirements-no-torch.txt
+    .venv/bin/python -m pip install --quiet --no-deps -e .
+  else
+    .venv/bin/python -m pip install --quiet -c constraints.txt -e ".[test]"
+  fi
   echo "$want" > "$stamp"
 fi
+echo "setup: .venv ready (Python $ver$([ "${RP2B_NO_TORCH:-0}" = 1 ] && echo ', without torch'))"

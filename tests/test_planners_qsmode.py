@@ -1,7 +1,9 @@
 """QSMODE, DQSMODE and MODE (planners/): budget, repeatability, M1, Q-learning, DQN, warm start."""
 import numpy as np
 import pytest
-import torch
+
+torch = pytest.importorskip("torch", reason="torch is not installed (RP2B_NO_TORCH=1 set-up): "
+                                                  "DQSMODE-literal's network needs it")
 
 from rp2b.maps import Bounds, Map, get_map
 from rp2b.problem import BudgetExhausted, Problem
