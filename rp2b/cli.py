@@ -269,8 +269,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("out")
     sp.add_argument("jobs", nargs="+")
     sp = sub.add_parser("estimate", help="an experiment's jobs, runs and expected time on this machine")
-    from .estimate import add_arguments as estimate_arguments
-    estimate_arguments(sp)
+    sp.add_argument("config", nargs="?", help="the experiment (config/NAME.yaml)")
+    sp.add_argument("--cores", type=int, default=2, help="cores the jobs run on (default 2)")
+    sp.add_argument("--times", help="per-run time table (default rp2b/data/run_times.csv)")
+    sp.add_argument("--results", help="the experiment's results folder, for the runs already done "
+                                      "(default results/<experiment>)")
+    sp.add_argument("--startup", type=float, default=0.9, help="CPU seconds per job process (default 0.9)")
+    sp.add_argument("--write-times", metavar="OUT", help="write a per-run time table instead")
+    sp.add_argument("--from", dest="source", metavar="RUNS.parquet", help="with --write-times: the runs")
+    sp.add_argument("--note", help="with --write-times: the machine or circumstances, for the header")
     sp = sub.add_parser("bench", help="speed benchmarks (extra arguments go to the suite)")
     sp.add_argument("--suite", choices=sorted(BENCH_SUITES), default="cost")
     return p

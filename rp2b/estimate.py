@@ -203,15 +203,3 @@ def main(args) -> int:
     est = estimate(exp, times, results=results if results.is_dir() else None, startup_s=args.startup)
     print(est.summary(args.cores, source))
     return 0
-
-
-def add_arguments(sp) -> None:
-    sp.add_argument("config", nargs="?", help="the experiment (config/NAME.yaml)")
-    sp.add_argument("--cores", type=int, default=2, help="cores the jobs run on (default 2)")
-    sp.add_argument("--times", help=f"per-run time table (default {RUN_TIMES.relative_to(Path(__file__).parents[1])})")
-    sp.add_argument("--results", help="the experiment's results folder, for the runs already done "
-                                      "(default results/<experiment>)")
-    sp.add_argument("--startup", type=float, default=STARTUP_S, help="CPU seconds per job process")
-    sp.add_argument("--write-times", metavar="OUT", help="write a per-run time table instead")
-    sp.add_argument("--from", dest="source", metavar="RUNS.parquet", help="with --write-times: the runs")
-    sp.add_argument("--note", help="with --write-times: the machine or circumstances, for the header")

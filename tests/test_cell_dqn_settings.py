@@ -241,7 +241,8 @@ def test_first_learning_configuration_is_the_earlier_default_bit_for_bit():
     its default changed (tests/data/dqsmode_first_learning_records.json), every field but timing."""
     import json
     from pathlib import Path
-    cases = json.loads((Path(__file__).parent / "data" / "dqsmode_first_learning_records.json").read_text())
+    from conftest import records_file
+    cases = json.loads(records_file("dqsmode_first_learning_records").read_text())
     assert len(cases) == 3
     for case in cases:
         r = run("DQSMODE-first-learning", case["map"], case["seed"], budget_scale=case["budget_scale"])

@@ -475,7 +475,8 @@ def test_cmaes_cma_reproduces_the_records_of_cmaes_before_the_compiled_default()
     from pathlib import Path
 
     from rp2b.runner import run
-    recs = json.loads((Path(__file__).parent / "data" / "cmaes_cma_records.json").read_text())
+    from conftest import records_file
+    recs = json.loads(records_file("cmaes_cma_records").read_text())
     for m, want in recs.items():
         d = run("CMAES-cma", m, 0, budget_scale=0.05).comparable()
         assert {k: d[k] for k in want} == want, m

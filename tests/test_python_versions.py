@@ -22,6 +22,11 @@ SAMPLE = [("DE", "M14", 1, 0.02), ("GA", "M3", 2, 0.02), ("CMAES", "M22", 3, 0.0
           ("A*", "M22", 11, 1.0), ("Dijkstra", "M14", 12, 1.0), ("RRT", "M22", 13, 1.0), ("RRT*", "M37", 14, 1.0),
           ("APF", "M8", 15, 1.0), ("DWA", "M16", 16, 1.0)]
 
+#: Planners whose records differ between Python 3.11 and 3.12+, and why.
+KNOWN = {"CMAES-cma": "the cma package adds floats with the built-in sum(), which Python 3.12 made "
+                      "compensated (Neumaier) summation: the last bits of cma's updates differ, and the run "
+                      "diverges from there; the default CMAES (compiled) is bit-identical"}
+
 CHILD = r"""
 import json, sys
 from rp2b.runner import run
@@ -54,5 +59,8 @@ def test_seeded_records_are_bit_identical_on_another_python():
     here = "%d.%d" % sys.version_info[:2]
     assert theirs["python"] != here, f"RP2B_OTHER_PYTHON runs Python {here} too"
     ours = _here()
-    for (p, m, *_), a, b in zip(SAMPLE, ours, theirs["records"]):
-        assert a == b, f"{p} on {m}: Python {here} and {theirs['python']} differ"
+    differ = [p for (p, *_), a, b in zip(SAMPLE, ours, theirs["records"]) if a != b]
+    expected = set(KNOWN) if {here, theirs["python"]} & {"3.12", "3.13"} and "3.11" in {here, theirs["python"]} \
+        else set()
+    assert set(differ) == expected, (f"Python {here} against {theirs['python']}: {differ} differ "
+                                     f"(expected only {sorted(expected)}: {KNOWN})")

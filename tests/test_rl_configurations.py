@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import NO_TORCH, needs_torch
+from conftest import NO_TORCH, needs_torch, records_file
 
 from rp2b.cost import CostModel
 from rp2b.maps import get_map
@@ -22,32 +22,6 @@ DATA = Path(__file__).parent / "data" / "rl_literal_records.json"
 NEW_INFO = {"rl_feasible_iterations", "rl_goal_iterations", "rl_goal_share"}
 
 
-def _close(a, b, rel: float) -> bool:
-    """Equal structure and integers, floats to a relative ``rel``."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_close(a[k], b[k], rel) for k in a)
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_close(x, y, rel) for x, y in zip(a, b))
-    if isinstance(a, float) and isinstance(b, float):
-        return a == b or abs(a - b) <= rel * max(abs(a), abs(b))
-    return a == b
-
-
-#: The DQSMODE-literal records were written on a CPU with AVX-512; torch's CPU kernels (the
-#: network's matrix products) take other code paths, with other rounding, on a CPU without it, so
-#: there the records agree to about 1e-7 in the floats while every integer (evaluations,
-#: iterations, RL counters) and the shape of every field stay the same. On one kind of CPU the runs
-#: are bit-identical (the numba-compiled planners are bit-identical across these CPUs too).
-TORCH_REL = 1e-5
-
-
-def _avx512() -> bool:
-    try:
-        return "avx512f" in Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return False
-
-
 def _strip(d: dict) -> dict:
     d = dict(d)
     for k in ("settings", "settings_digest", "versions", "planner"):
@@ -59,13 +33,12 @@ def _strip(d: dict) -> dict:
 @pytest.mark.parametrize("case", [pytest.param(c, marks=needs_torch) if c["planner"] == "DQSMODE" else c
                                   for c in json.loads(DATA.read_text())], ids=lambda c: f"{c['planner']}-{c['map']}")
 def test_literal_configuration_is_bit_identical_to_the_first_implementation(case):
+    case = next(c for c in json.loads(records_file("rl_literal_records").read_text())
+                if (c["planner"], c["map"]) == (case["planner"], case["map"]))
     """QSMODE-literal / DQSMODE-literal reproduce the records the RL part gave before the learning
     configuration existed (tests/data/rl_literal_records.json), every field but timing."""
     r = run(case["planner"] + "-literal", case["map"], case["seed"], budget_scale=case["budget_scale"])
-    if case["planner"] == "DQSMODE" and not _avx512():
-        assert _close(_strip(r.comparable()), case["record"], TORCH_REL)
-    else:
-        assert _strip(r.comparable()) == case["record"]
+    assert _strip(r.comparable()) == case["record"]
     assert r.info["rl_paths"] == 0                      # the literal reading never reaches the goal here
     assert r.info["rl_feasible_iterations"] > 0
 
