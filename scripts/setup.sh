@@ -47,6 +47,9 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv with $PY (Python $ver)"
   "$PY" -m venv .venv
 fi
+# the torch choice is the venv's: a later call without RP2B_NO_TORCH (scripts/test.sh's, say) keeps it
+if [ -z "${RP2B_NO_TORCH:-}" ] && [ -f .venv/.rp2b-no-torch ]; then RP2B_NO_TORCH=$(cat .venv/.rp2b-no-torch); fi
+RP2B_NO_TORCH=${RP2B_NO_TORCH:-0}
 stamp=.venv/.rp2b-installed
 want=$( (cat pyproject.toml constraints.txt; echo "no_torch=${RP2B_NO_TORCH:-0}") | sha256sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
@@ -68,5 +71,6 @@ EOF
     .venv/bin/python -m pip install --quiet -c constraints.txt -e ".[test]"
   fi
   echo "$want" > "$stamp"
+  echo "$RP2B_NO_TORCH" > .venv/.rp2b-no-torch
 fi
 echo "setup: .venv ready (Python $ver$([ "${RP2B_NO_TORCH:-0}" = 1 ] && echo ', without torch'))"
