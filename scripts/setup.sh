@@ -29,7 +29,13 @@ else
   [ -n "$PY" ] || PY=python3
 fi
 ver=$(version_of "$PY" || true)
-if [ -z "$ver" ] || ! supported "$ver"; then
+if [ -z "$ver" ]; then
+  hint=""
+  command -v pyenv >/dev/null 2>&1 && hint=" (a pyenv shim runs only for an active version: PYENV_VERSION=3.13.0, or give the interpreter's path)"
+  echo "setup: $PY does not run$hint; install Python 3.11, 3.12 or 3.13" >&2
+  exit 2
+fi
+if ! supported "$ver"; then
   echo "setup: $PY is Python ${ver:-?}, which rp2b does not support: install Python 3.11, 3.12 or 3.13 (or set PYTHON=...)" >&2
   exit 2
 fi
