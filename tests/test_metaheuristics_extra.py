@@ -475,8 +475,13 @@ def test_cmaes_cma_reproduces_the_records_of_cmaes_before_the_compiled_default()
     from pathlib import Path
 
     from rp2b.runner import run
+    import sys
+
     from conftest import records_file
-    recs = json.loads(records_file("cmaes_cma_records").read_text())
+    # cma adds Python floats with the built-in sum(), compensated since Python 3.12: one set of records
+    # for 3.11 and one for 3.12 and later (tests/data/README.md)
+    name = "cmaes_cma_records_py312" if sys.version_info >= (3, 12) else "cmaes_cma_records"
+    recs = json.loads(records_file(name).read_text())
     for m, want in recs.items():
         d = run("CMAES-cma", m, 0, budget_scale=0.05).comparable()
         assert {k: d[k] for k in want} == want, m
