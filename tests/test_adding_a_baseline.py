@@ -47,6 +47,7 @@ def plugin_dir(tmp_path, monkeypatch):
     sys.modules.pop(MODULE, None)
 
 
+@pytest.mark.slow
 def test_plugin_registers_and_runs_through_the_runner(plugin_dir):
     assert NAME not in registry.planner_names()
     registry.load_all(extra=[MODULE])

@@ -70,6 +70,7 @@ def test_distinct_memory_holds_each_pair_once_with_its_latest_move():
     assert ag.size == 30
 
 
+@pytest.mark.slow
 def test_rollout_with_replay_known_equals_the_masked_table_rollout():
     w = _world("M3")
     ag = _agent(w, memory=300, known="replay")
@@ -200,6 +201,7 @@ SETTINGS = [{"dqn_known": "replay"}, {"dqn_known": "replay", "dqn_chain_store": 
             {"dqn_untried": "mask"}, {"dqn_baseline": "distance"}, {"dqn_embed_std": 0.01}]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: ",".join(f"{k}={v}" for k, v in s.items()))
 def test_each_setting_runs_within_the_exact_budget_and_repeats(settings):
     a = run("DQSMODE", "M8", 3, budget_scale=0.02, settings=settings)

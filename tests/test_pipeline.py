@@ -153,6 +153,7 @@ def test_one_run_rerun_alone_gives_the_same_record(tmp_path):
     assert rec == again
 
 
+@pytest.mark.slow
 def test_interrupted_run_resumes_without_redoing_finished_work(tmp_path):
     cfg = _config(tmp_path, planners=["TestRandom"], runs=4, maps_per_job=1,
                   planner_settings={"TestRandom": {"sleep": 0.15}})

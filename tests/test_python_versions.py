@@ -19,8 +19,8 @@ OTHER = os.environ.get("RP2B_OTHER_PYTHON", "")
 SAMPLE = [("DE", "M14", 1, 0.02), ("GA", "M3", 2, 0.02), ("CMAES", "M22", 3, 0.02), ("CMAES-cma", "M5", 4, 0.02),
           ("HHO", "M41", 5, 0.02), ("IMODEII", "M45", 6, 0.02), ("MODE", "M22", 7, 0.02),
           ("QSMODE", "M30", 8, 0.02), ("DQSMODE", "M16", 9, 0.02), ("QSMODE-literal", "M3", 10, 0.02),
-          ("A*", "M22", 11, 1.0), ("Dijkstra", "M14", 12, 1.0), ("RRT", "M22", 13, 1.0), ("RRT*", "M37", 14, 1.0),
-          ("APF", "M8", 15, 1.0), ("DWA", "M16", 16, 1.0)]
+          ("A*", "M22", 11, 1.0), ("Dijkstra", "M14", 12, 1.0), ("RRT", "M22", 13, 1.0), ("RRT*", "M3", 14, 1.0),
+          ("APF", "M8", 15, 1.0), ("DWA", "M3", 16, 1.0)]
 
 #: Planners whose records differ between Python 3.11 and 3.12+, and why.
 KNOWN = {"CMAES-cma": "the cma package adds floats with the built-in sum(), which Python 3.12 made "

@@ -37,6 +37,7 @@ def built(tmp_path_factory):
     return {"root": root, "runs": runs, "captions": caps, "html": html}
 
 
+@pytest.mark.slow
 def test_every_figure_produced_and_non_empty(built):
     figs = built["root"] / "figs"
     expected = ["map_gallery.png", "page_trend.png", "sensitivity_heatmap.png", "sensitivity_bars.png",
@@ -118,6 +119,7 @@ def test_formatting():
     assert safe("RRT*") == "RRTstar"
 
 
+@pytest.mark.slow
 def test_report_cli(tmp_path):
     df = synthetic_runs(maps=["M1", "M2"], n_runs=2, sensitivity=False, warm_start=False,
                         algorithms=["A*", "DWA", "QSMODE", "DQSMODE"], page_pair=None)
