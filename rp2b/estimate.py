@@ -75,15 +75,18 @@ def _hours(s: float) -> str:
 
 def times_from_runs(runs: pd.DataFrame) -> pd.DataFrame:
     """Mean wall seconds per run at the full budget of each (planner, map) in a tidy run table: the
-    main study's runs, and the rl study's for planners that run only there (the literal variants);
+    main study's runs, the rl study's for planners that run only there (the literal variants), and
+    the sensitivity study's for a planner with no other runs yet (a partial experiment);
     times at a fraction of the budget are scaled up to the full budget for the waypoint planners."""
     from .registry import REGISTRY, load_all
     load_all()
     d = runs[(runs["status"] == "ok") & np.isfinite(runs["wall_time"])]
     main = d[d["study"] == "main"]
-    extra = d[(d["study"] == "rl") & ~d["planner"].isin(set(main["planner"]))
-              & (d["variant"] == d["planner"])]
-    d = pd.concat([main, extra])
+    have = set(main["planner"])
+    extra = d[(d["study"] == "rl") & ~d["planner"].isin(have) & (d["variant"] == d["planner"])]
+    # a planner of the sensitivity study (DQSMODE) before its main-study runs exist: its variants' runs
+    sens = d[(d["study"] == "sensitivity") & ~d["planner"].isin(have | set(extra["planner"]))]
+    d = pd.concat([main, extra, sens])
     scale = d["budget_scale"].where(d["budget_scale"] > 0, 1.0)
     kind = d["planner"].map(lambda p: REGISTRY[p].kind if p in REGISTRY else "waypoint")
     secs = np.where(kind == "waypoint", d["wall_time"] / scale, d["wall_time"])
