@@ -285,8 +285,8 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
     if len(main):
         t0 = time.perf_counter()
         manifest["anytime"] = _anytime_and_bayes(runs, main, manifest, cfg, o, save_csv, notes, log)
-        manifest["anytime"]["seconds"] = round(time.perf_counter() - t0, 1)
-        log(f"anytime and Bayesian views: {manifest['anytime']['seconds']:.1f} s")
+        # logged, not stored: the statistics folder is the same bytes from run to run (tested)
+        log(f"anytime and Bayesian views: {time.perf_counter() - t0:.1f} s")
 
     # Page test on convergence traces
     pcfg = cfg.get("page")
