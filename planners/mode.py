@@ -83,6 +83,7 @@ class MODE(Planner):
 
     name = "MODE"
     family = "rl-de"
+    studies = ("main", "rl")        # QSMODE and DQSMODE too (inherited): the rl study's reference
     reference = ("Reda et al. 2025, Artif. Intell. Rev. 58:142 (MODE core, Sect. 5); "
                  "Sallam et al. 2020, IEEE CEC (IMODE)")
     kind = "waypoint"

@@ -382,9 +382,9 @@ class _FreeFlags:
         return any(flags[k] for k in ids.tolist())
 
 
-register_variant("QSMODE-literal", QSMODE,
+register_variant("QSMODE-literal", QSMODE, studies=("rl",),
                  reference=QSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)", **RL_LITERAL)
-register_variant("DQSMODE-literal", DQSMODE,
+register_variant("DQSMODE-literal", DQSMODE, studies=("rl",),
                  reference=DQSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)",
                  **RL_LITERAL, **DQN_LITERAL)
 register_variant("DQSMODE-first-learning", DQSMODE,

@@ -23,7 +23,7 @@ import pandas as pd
 
 from stats.tidy import main_runs, map_order
 
-from .fidelity import fidelity_html, rank_differences
+from .fidelity import fidelity_html, fidelity_readings_table, rank_differences
 from .paper import CITATION, median_agreement, paper_table, ranking_agreement, success_agreement
 from .tables import format_value
 
@@ -200,8 +200,15 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
         pt = info.get("paper_table")
         if pt:
             paper = paper_table(pt)
-            ag = ranking_agreement(summ, paper)
-            fidelity_diffs[name] = rank_differences(summ, paper, name)
+            # over the paper's algorithms alone when the suite holds others too (stats/pipeline.py)
+            psumm = pd.read_csv(sd / info["paper_summary"]) if info.get("paper_summary") else summ
+            if info.get("paper_summary"):
+                extra = [a for a in info["algorithms"] if a not in info.get("paper_algorithms", [])]
+                body.append(f"<p class='note'>Not in the paper: {_esc(', '.join(extra))}. The agreement "
+                            "with the paper below is computed on the ranking of the paper's algorithms "
+                            "alone.</p>")
+            ag = ranking_agreement(psumm, paper)
+            fidelity_diffs[name] = rank_differences(psumm, paper, name)
             fidelity_taus[name] = {c: (ag.get(c) or {}).get("tau") for c in ("friedman_rank", "sne_sr_rank")}
             m = ag["table"]
             cmp_ = pd.DataFrame({
@@ -249,7 +256,12 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
     if agreement_rows:
         ag_body.append("<h3>Rankings</h3>" + _table(pd.DataFrame(agreement_rows)))
     if fidelity_diffs:
-        ag_body.append(fidelity_html(fidelity_diffs, fidelity_taus))
+        fstudy = manifest.get("studies", {}).get("fidelity")
+        readings = None
+        if fstudy and (sd / "fidelity_rankings.csv").exists():
+            readings = fidelity_readings_table(pd.read_csv(sd / "fidelity_rankings.csv"),
+                                               paper_table(fstudy["paper_table"]), fstudy["suite"])
+        ag_body.append(fidelity_html(fidelity_diffs, fidelity_taus, readings=readings))
     if desc is not None:
         ma = median_agreement(desc)
         have = ma["ours"].notna()

@@ -109,20 +109,32 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_planners(args) -> int:
-    from .registry import IMPORT_ERRORS, REGISTRY, aliases, load_all
+    from .registry import IMPORT_ERRORS, REGISTRY, aliases, aliases_of, load_all
     load_all()
-    rows = [{**c.describe(), "aliases": aliases(c.name)} for c in REGISTRY.values()]
+    rows = [{**c.describe(), "aliases": aliases(c.name) + aliases_of(c.name)} for c in REGISTRY.values()]
     for mod, err in IMPORT_ERRORS.items():
         print(f"warning: {mod} failed to import: {err}", file=sys.stderr)
     if args.json:
         print(json.dumps(rows, indent=1))
         return 0
-    print(f"{'name':<10}{'aliases':<19}{'family':<15}{'kind':<10}reference")
-    for r in rows:
-        print(f"{r['name']:<10}{', '.join(r['aliases']):<19}{r['family']:<15}{r['kind']:<10}{r['reference']}")
-    starred = " and ".join(r["name"] for r in rows if r["aliases"])
-    print(f"(names are accepted in any case; {starred} need quotes in a shell, their aliases do not)"
-          if starred else "(names are accepted in any case)")
+
+    def what(r: dict) -> str:
+        if r["variant_of"]:
+            changed = " ".join(f"{k}={json.dumps(v)}" for k, v in r["variant_settings"].items())
+            return f"{r['variant_of']} with {changed}" if changed else r["variant_of"]
+        return r["reference"]
+    table = [(r["name"], ", ".join(r["aliases"]), r["family"], r["kind"], ",".join(r["studies"]) or "by name",
+              what(r)) for r in rows]
+    head = ("name", "aliases", "family", "kind", "studies", "reference, or the variant's planner and settings")
+    # columns as wide as their entries, the name column at most 24 (a longer name shifts its row)
+    widths = [min(max(len(t[i]) for t in table + [head]), 24 if i == 0 else 99) + 2 for i in range(5)]
+    for t in [head] + table:
+        print("".join(f"{x:<{w}}" if len(x) < w else f"{x}  " for x, w in zip(t[:5], widths)) + t[5])
+    starred = " and ".join(r["name"] for r in rows if "*" in r["name"])
+    print("(names are accepted in any case" + (f"; {starred} need quotes in a shell, their aliases do not)"
+                                                if starred else ")"))
+    print("(studies: where a planner runs without being named; main: the main study of 'planners: all' and "
+          "its family's suite; by name: only when named)")
     return 0
 
 

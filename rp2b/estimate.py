@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .pipeline import Experiment, Job
+from .pipeline import VARIANT_STUDIES, Experiment, Job
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
            "runs_done"]
@@ -144,7 +144,7 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
         total = per_map_runs * len(job.maps)
         done = 0
         if results is not None:
-            middle = job.variant_slug if job.study in ("sensitivity", "rl") else job.slug
+            middle = job.variant_slug if job.study in VARIANT_STUDIES else job.slug
             done = runs_done(job, Path(results) / "runs" / job.study / middle)
         est.runs += total
         est.runs_done += done

@@ -9,18 +9,20 @@ allowed values.
 """
 from __future__ import annotations
 
+import copy
 import json
 import math
 import numbers
 import re
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from .maps import MapError, builtin_maps, load_maps
 
 __all__ = ["ConfigError", "Job", "Experiment", "resolve", "slug", "variant_label", "write_suites",
-           "job_command_args"]
+           "job_command_args", "defaults", "with_defaults"]
 
 
 class ConfigError(ValueError):
@@ -30,9 +32,33 @@ class ConfigError(ValueError):
 #: Planner families, usable as keys of ``maps_per_job``.
 FAMILIES = ("rl-de", "metaheuristic", "classical", "test")
 #: Studies whose jobs are named after their variant (configuration), not their planner.
-VARIANT_STUDIES = ("sensitivity", "rl")
+VARIANT_STUDIES = ("sensitivity", "rl", "fidelity")
 #: Seed name of the ``rl`` study: every configuration runs on the same seeds.
 RL_SEED_KEY = "rl-study"
+
+
+def defaults() -> dict:
+    """The defaults of every key a config may leave out (``rp2b/data/experiment_defaults.yaml``)."""
+    import yaml
+    return yaml.safe_load(resources.files("rp2b").joinpath("data", "experiment_defaults.yaml").read_text())
+
+
+def _lay_over(base: dict, top: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in top.items():
+        if v is None:
+            out.pop(k, None)
+        elif isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _lay_over(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def with_defaults(config: dict) -> dict:
+    """``config`` laid over :func:`defaults`: mappings merge key by key, any other value replaces
+    the default, and ``null`` removes a key. A config is never merged with another experiment's."""
+    return _lay_over(defaults(), dict(config or {}))
 
 
 def slug(planner: str) -> str:
@@ -144,16 +170,21 @@ def _check_settings(planner_cls, settings: dict, key: str) -> None:
 
 
 def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
-    """Check a (schema-valid) config against the registry and the maps; expand its jobs."""
+    """Check a (schema-valid) config against the registry and the maps; expand its jobs.
+
+    Keys the config leaves out take their value from :func:`defaults`."""
     from .registry import REGISTRY, load_all
+    config = with_defaults(config)
     plugins = list(config.get("plugins") or [])
     try:
         load_all(extra=plugins)
     except ImportError as e:
         raise ConfigError(f"config key 'plugins': cannot import {e.name!r}") from None
     registered = [n for n in REGISTRY if not n.startswith("_")]
-    # 'all' means every registered planner except test doubles (family "test")
-    default_planners = [n for n in registered if REGISTRY[n].family != "test"]
+    # 'all' means every registered planner that takes part in the main study (its ``studies``; the
+    # earlier defaults kept by name and the rl study's literal readings do not), test doubles
+    # (family "test") aside
+    default_planners = [n for n in registered if REGISTRY[n].family != "test" and "main" in REGISTRY[n].studies]
     maps_file = config.get("maps_file")
     try:
         pool = load_maps(Path(base_dir) / maps_file) if maps_file else builtin_maps()
@@ -227,6 +258,17 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     rl = studies.get("rl") or {}
     if rl.get("enabled"):
         jobs.extend(_rl_jobs(rl, registered, list(pool), overrides, per_job))
+    fid = studies.get("fidelity") or {}
+    readings: dict[str, str] = {}
+    if fid.get("enabled"):
+        readings = _fidelity_readings(fid, registered)
+        for name, base in readings.items():
+            cls = REGISTRY[name]
+            s = {**dict(overrides.get(base) or {}), **dict(cls.variant_settings)}
+            _check_settings(REGISTRY[base], s, f"studies.fidelity.readings.{name}")
+            # the planner's own seeds (job.planner is the planner the reading varies), on the main maps
+            for chunk, part in _chunks(maps, maps_per_job(base)):
+                jobs.append(Job("fidelity", base, slug(base), chunk, part, f"0-{runs - 1}", s, variant=name))
 
     suites = dict(config.get("suites") or {})
     if isinstance(suites.get("options"), dict):
@@ -245,14 +287,30 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         if "algorithms" in suite:
             suite["algorithms"] = _planners(suite["algorithms"], registered, f"suites.{name}.algorithms")
             _names(suite["algorithms"], registered, f"suites.{name}.algorithms")
+        # beside the algorithms it names (the paper's), a suite takes every planner of its families
+        # that runs in the main study, so a new module or plugin appears in its tables and figures;
+        # the agreement with the paper stays computed over the named ones (paper_algorithms)
+        families = suite.pop("families", None) or []
+        if not isinstance(families, list) or any(f not in FAMILIES for f in families):
+            raise ConfigError(f"config key 'suites.{name}.families': expected a list of families "
+                              f"({', '.join(FAMILIES)}), got {families!r}")
+        if families and "algorithms" in suite:
+            extra = [p for p in planners if REGISTRY[p].family in families and p not in suite["algorithms"]]
+            if extra:
+                suite["paper_algorithms"] = list(suite["algorithms"])
+                suite["algorithms"] = suite["algorithms"] + extra
     if rl.get("enabled"):
         warm = studies.get("warm_start") or {}
-        suites["rl_study"] = {"reference": rl.get("reference", "MODE"),
-                              "configurations": [c["name"] for c in rl["configurations"]],
+        suites["rl_study"] = {"reference": _planner(rl.get("reference", "MODE"), registered, "studies.rl.reference"),
+                              "configurations": [_planner(c, registered, "studies.rl.configurations")
+                                                 for c in rl["configurations"]],
                               "figure_maps": list(rl.get("figure_maps") or []),
                               "warm_planner": (_planner(warm.get("planner", "DQSMODE"), registered,
                                                         "studies.warm_start.planner")
                                                if warm.get("enabled") else None)}
+    if readings:
+        suites["fidelity"] = {"suite": fid.get("suite", "metaheuristics"), "readings": readings,
+                              "combination": [n for n in readings if "paper-like" in REGISTRY[n].studies]}
     report = dict(config.get("report") or {})
     if isinstance(report.get("violin_exclude"), list):
         report["violin_exclude"] = _planners(report["violin_exclude"], registered, "report.violin_exclude")
@@ -264,38 +322,68 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
 
 
 def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, per_job: int) -> list[Job]:
-    """Jobs of the ``rl`` study: every configuration (a planner plus settings, under its own name) on
-    the same maps and seeds (common random numbers, seeds from :data:`RL_SEED_KEY`)."""
+    """Jobs of the ``rl`` study: every configuration, a registered planner or variant named in
+    ``configurations``, on the same maps and seeds (common random numbers, seeds from
+    :data:`RL_SEED_KEY`). A single-setting ablation (``"rl-ablation"`` in its ``studies``) runs as
+    the planner it varies with its setting changed, so its records name that planner, and on the
+    ``ablations`` maps and runs (default: the study's)."""
     from .registry import REGISTRY
     rmaps = _names(rl.get("maps", "all"), pool, "studies.rl.maps")
-    confs = rl.get("configurations") or []
-    if not confs:
-        raise ConfigError("config key 'studies.rl.configurations': expected a non-empty list")
-    names = [c["name"] for c in confs]
-    if rl.get("reference", "MODE") not in names:
+    names = [_planner(c, registered, "studies.rl.configurations") for c in rl.get("configurations") or []]
+    if not names:
+        raise ConfigError("config key 'studies.rl.configurations': expected a non-empty list of registered names")
+    _names(names, registered, "studies.rl.configurations")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"config key 'studies.rl.configurations': a name is given twice ({', '.join(names)})")
+    ref = _planner(rl.get("reference", "MODE"), registered, "studies.rl.reference")
+    if ref not in names:
         raise ConfigError(f"config key 'studies.rl.reference': {rl.get('reference', 'MODE')!r} is not one of the "
                           f"configurations ({', '.join(names)})")
+    abl = dict(rl.get("ablations") or {})
+    unknown = sorted(set(abl) - {"maps", "runs"})
+    if unknown:
+        raise ConfigError(f"config key 'studies.rl.ablations': unknown key(s) {', '.join(unknown)}; allowed: maps, runs")
+    amaps = _names(abl["maps"], rmaps, "studies.rl.ablations.maps") if "maps" in abl else rmaps
+    aruns = int(abl.get("runs", rl.get("runs", 3)))
     jobs, slugs = [], {}
-    for c in confs:
-        name = c["name"]
-        key = f"studies.rl.configurations.{name}"
-        p = _planner(c["planner"], registered, key + ".planner")
-        _names([p], registered, key + ".planner")
-        s = {**dict(overrides.get(p) or {}), **dict(c.get("settings") or {})}
-        _check_settings(REGISTRY[p], s, key)
+    for name in names:
+        cls = REGISTRY[name]
+        ablation = "rl-ablation" in cls.studies and cls.variant_of
+        p = cls.variant_of if ablation else name
+        s = {**dict(overrides.get(p) or {}), **(dict(cls.variant_settings) if ablation else {})}
+        _check_settings(REGISTRY[p], s, f"studies.rl.configurations.{name}")
         job = Job("rl", p, slug(p), "", [], "", s, variant=name, seed_key=RL_SEED_KEY)
         other = slugs.setdefault(job.variant_slug, name)
         if other != name:
             raise ConfigError(f"config key 'studies.rl.configurations': names {other!r} and {name!r} give the "
                               f"same file name {job.variant_slug!r}")
-        # a configuration may run on a subset of the maps and the first of the runs (the single-setting
-        # ablations); the seeds stay common: run i of map m has the same seed in every configuration
-        cmaps = _names(c.get("maps", rmaps), rmaps, key + ".maps") if "maps" in c else rmaps
-        cruns = int(c.get("runs", rl.get("runs", 3)))
+        # the ablations may run on a subset of the maps and the first of the runs; the seeds stay
+        # common: run i of map m has the same seed in every configuration
+        cmaps, cruns = (amaps, aruns) if ablation else (rmaps, int(rl.get("runs", 3)))
         for chunk, part in _chunks(cmaps, int(rl.get("maps_per_job", per_job))):
             jobs.append(Job("rl", p, slug(p), chunk, part, f"0-{cruns - 1}", s, variant=name,
                             seed_key=RL_SEED_KEY))
     return jobs
+
+
+def _fidelity_readings(fid: dict, registered: list[str]) -> dict[str, str]:
+    """{reading: the planner it varies} of the fidelity study: 'paper-like' (the readings that make up
+    the paper-like combination), 'all' (every registered reading) or a list of registered variants."""
+    from .registry import REGISTRY
+    want = fid.get("readings", "paper-like")
+    if want in ("paper-like", "all"):
+        names = [n for n in registered if ("paper-like" if want == "paper-like" else "fidelity") in REGISTRY[n].studies]
+    elif isinstance(want, list):
+        names = _names(_planners(want, registered, "studies.fidelity.readings"), registered,
+                       "studies.fidelity.readings")
+    else:
+        raise ConfigError(f"config key 'studies.fidelity.readings': expected 'paper-like', 'all' or a list of "
+                          f"registered variants, got {want!r}")
+    not_variants = [n for n in names if not REGISTRY[n].variant_of]
+    if not_variants:
+        raise ConfigError(f"config key 'studies.fidelity.readings': {', '.join(not_variants)} vary no planner "
+                          "(a reading is a registered variant)")
+    return {n: REGISTRY[n].variant_of for n in names}
 
 
 def write_suites(exp: Experiment, path: str | Path) -> None:

@@ -96,6 +96,15 @@ class Planner:
     defaults: ClassVar[dict[str, Any]] = {}
     #: Allowed values for string settings, e.g. {"mode": ("a", "b")}.
     choices: ClassVar[dict[str, tuple]] = {}
+    #: The studies a planner takes part in without being named (``"main"``: the main study of
+    #: ``planners: all`` and its family's suite; ``"rl"``, ``"rl-ablation"``: the rl study's
+    #: configurations; ``"fidelity"``, ``"paper-like"``: the readings of docs/fidelity.md). Empty:
+    #: it runs by name only (an earlier default kept for its records, say).
+    studies: ClassVar[tuple[str, ...]] = ("main",)
+    #: For a registered variant (:func:`rp2b.registry.register_variant`): the planner it varies and
+    #: the settings it changes.
+    variant_of: ClassVar[str] = ""
+    variant_settings: ClassVar[dict[str, Any]] = {}
 
     def __init__(self, **settings: Any):
         unknown = sorted(set(settings) - set(self.defaults))
@@ -120,7 +129,9 @@ class Planner:
 
     @classmethod
     def describe(cls) -> dict:
-        return {"name": cls.name, "family": cls.family, "kind": cls.kind, "reference": cls.reference}
+        return {"name": cls.name, "family": cls.family, "kind": cls.kind, "reference": cls.reference,
+                "studies": list(cls.studies), "variant_of": cls.variant_of,
+                "variant_settings": dict(cls.variant_settings)}
 
 
 class AskTellPlanner(Planner):

@@ -2,8 +2,14 @@
 
 ``@register`` on a :class:`~rp2b.planner.Planner` subclass adds it under its
 ``name`` and refuses a clash (nevergrad-style). :func:`register_variant` adds
-a configured variant of a registered planner under its own name (MODE is
-QSMODE with the RL part off). :func:`load_all` imports every module of the
+a named configuration, a registered planner with some settings changed, under
+its own name, in the spirit of nevergrad's configured optimizers: every named
+configuration of the project is one (the literal readings of the paper, the
+earlier defaults kept for their records, the rl study's ablations, the
+fidelity readings of docs/fidelity.md). A planner's ``studies`` say where it
+runs without being named (:attr:`rp2b.planner.Planner.studies`: the main
+study, the rl study, the fidelity study, or by name only), so no experiment
+needs an exclude list. :func:`load_all` imports every module of the
 packages ``planners``, ``baselines.metaheuristics`` and ``baselines.classical``
 plus any extra modules named in the ``RP2B_PLUGINS`` environment variable
 (comma separated) or passed in, so a new module dropped into one of those
@@ -28,8 +34,9 @@ from typing import Iterable
 
 from .planner import Planner
 
-__all__ = ["IMPORT_ERRORS", "REGISTRY", "register", "register_variant", "get_planner", "planner_names",
-           "load_all", "UnknownPlanner", "PLANNER_PACKAGES", "canonical_name", "name_key", "aliases"]
+__all__ = ["ALIASES", "IMPORT_ERRORS", "REGISTRY", "STUDIES", "register", "register_variant", "get_planner",
+           "planner_names", "load_all", "UnknownPlanner", "PLANNER_PACKAGES", "canonical_name", "name_key",
+           "aliases", "aliases_of"]
 
 REGISTRY: dict[str, type[Planner]] = {}
 
@@ -56,17 +63,48 @@ def register(cls: type[Planner]) -> type[Planner]:
     return cls
 
 
+#: Other names of registered planners: {alias: registered name} (a reading that also has a
+#: descriptive name, such as CMAES-paper-like for CMAES-step-0.3m-no-restart).
+ALIASES: dict[str, str] = {}
+
+#: The studies a planner's ``studies`` may name (rp2b.planner.Planner.studies).
+STUDIES = ("main", "rl", "rl-ablation", "fidelity", "paper-like")
+
+
 def register_variant(name: str, base: type[Planner], reference: str | None = None,
-                     family: str | None = None, **settings) -> type[Planner]:
-    """Register ``base`` with some defaults changed, under a new name."""
+                     family: str | None = None, studies: tuple[str, ...] = (),
+                     aliases: tuple[str, ...] = (), **settings) -> type[Planner]:
+    """Register ``base`` with some defaults changed, under a new name: a named configuration.
+
+    ``studies`` says where it runs without being named (default: nowhere, by name only; see
+    :attr:`rp2b.planner.Planner.studies`); ``aliases`` are other names it answers to. The settings
+    are checked by building the planner, so a bad value or combination fails here, at import.
+    """
+    from .planner import SettingsError
     unknown = set(settings) - set(base.defaults)
     if unknown:
         raise ValueError(f"variant {name}: {base.name} has no setting(s) {', '.join(sorted(unknown))}")
+    bad = [s for s in studies if s not in STUDIES]
+    if bad:
+        raise ValueError(f"variant {name}: unknown stud(y/ies) {', '.join(bad)}; known: {', '.join(STUDIES)}")
+    try:
+        resolved = base(**settings).settings       # the values as a run takes them (-2 -> -2.0 for a float)
+    except SettingsError as e:
+        raise ValueError(f"variant {name}: {e}") from None
+    settings = {k: resolved[k] for k in settings}
     attrs = {"name": name, "defaults": {**base.defaults, **settings}, "__module__": base.__module__,
              "reference": reference if reference is not None else base.reference,
-             "family": family if family is not None else base.family}
-    cls = type(name.replace("-", "_").replace("*", "star"), (base,), attrs)
-    return register(cls)
+             "family": family if family is not None else base.family,
+             "studies": tuple(studies), "variant_of": base.name, "variant_settings": dict(settings)}
+    cls = type(name.replace("-", "_").replace("*", "star").replace("+", "_plus_").replace(".", "_"),
+               (base,), attrs)
+    register(cls)
+    for a in aliases:
+        taken = [n for n in list(REGISTRY) + list(ALIASES) if name_key(n) == name_key(a)]
+        if taken and ALIASES.get(a) != name:
+            raise ValueError(f"variant {name}: alias {a!r} is already a registered name or alias ({taken[0]})")
+        ALIASES[a] = name
+    return cls
 
 
 _loaded: set[str] = set()
@@ -130,6 +168,7 @@ def canonical_name(name: str) -> str:
         raise UnknownPlanner(f"planner name must be a string, got {name!r}")
     key = name_key(name)
     hits = [n for n in REGISTRY if name_key(n) == key]
+    hits += [t for a, t in ALIASES.items() if name_key(a) == key and t not in hits]
     if len(hits) == 1:
         return hits[0]
     if len(hits) > 1:
@@ -142,6 +181,13 @@ def get_planner(name: str) -> type[Planner]:
     return REGISTRY[canonical_name(name)]
 
 
-def planner_names(family: str | None = None) -> list[str]:
+def planner_names(family: str | None = None, study: str | None = None) -> list[str]:
+    """Registered names, in registration order, of one family and/or taking part in one study."""
     load_all()
-    return [n for n, c in REGISTRY.items() if family is None or c.family == family]
+    return [n for n, c in REGISTRY.items() if (family is None or c.family == family)
+            and (study is None or study in c.studies)]
+
+
+def aliases_of(name: str) -> list[str]:
+    """The other names (:data:`ALIASES`) of a registered planner."""
+    return [a for a, t in ALIASES.items() if t == name]

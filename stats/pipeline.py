@@ -9,6 +9,8 @@ Files written into STATS_DIR (docs/statistics.md lists their columns):
 - ``<suite>_friedman.csv`` / ``.json``, ``<suite>_sne_sr.csv``
 - ``<suite>_wilcoxon.csv``, ``<suite>_wilcoxon_signs.csv``, ``<suite>_wilcoxon_categories.csv``
 - ``<suite>_summary.csv``       Table 2 / 4 (the paper's columns, plus Holm)
+- ``<suite>_paper_summary.csv`` the same over the paper's algorithms alone, when the suite also
+                                holds others (the agreement with the paper is computed on it)
 - ``<suite>_ranking.csv``       algorithm, friedman_mean_rank, friedman_rank, sne_sr_score, sne_sr_rank
 - ``<suite>_posthoc.csv`` / ``.json``
 - ``page.json``, ``page_differences.csv``
@@ -28,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from .descriptive import describe, success_waypoints, success_waypoints_wide
+from .fidelity import substituted_rankings
 from .nonparametric import friedman, posthoc, wilcoxon_categories, wilcoxon_vs_reference
 from .ranking import sne_sr
 from .rl_study import rl_configurations, rl_study, warm_cold
@@ -278,6 +281,15 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
         entry.update({"computed": True, "reference": ref, "paper_table": sdef.get("paper_table"),
                       "n_maps": int(s["median"].shape[0]),
                       "friedman": s["friedman"].summary()})
+        # a suite that also holds planners the paper has not (its families' new members): the
+        # agreement with the paper is computed on the ranking of the paper's algorithms alone, so
+        # that adding a planner does not move it
+        if sdef.get("paper_algorithms"):
+            palgs, _ = resolve_names(sdef["paper_algorithms"], algs)
+            if len(palgs) >= 2 and set(palgs) != set(algs):
+                sp = suite_statistics(main, palgs, ref if ref in palgs else None, **o)
+                save_csv(sp["summary"], f"{pre}paper_summary.csv")
+                entry.update({"paper_algorithms": palgs, "paper_summary": f"{pre}paper_summary.csv"})
         log(f"suite {name}: {len(algs)} algorithms, {s['median'].shape[0]} maps, "
             f"Friedman p = {s['friedman'].pvalue:.3g}")
 
@@ -287,6 +299,22 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
         manifest["anytime"] = _anytime_and_bayes(runs, main, manifest, cfg, o, save_csv, notes, log)
         # logged, not stored: the statistics folder is the same bytes from run to run (tested)
         log(f"anytime and Bayesian views: {time.perf_counter() - t0:.1f} s")
+
+    # the fidelity readings in their planners' places (stats/fidelity.py)
+    fcfg = cfg.get("fidelity")
+    if fcfg and len(main):
+        sname = fcfg.get("suite", "metaheuristics")
+        sdef = suite_definitions(cfg).get(sname)
+        if sdef is None or not manifest["suites"].get(sname, {}).get("computed"):
+            notes.append(f"fidelity: skipped, suite {sname} not computed")
+        else:
+            algs, _ = resolve_names(sdef.get("paper_algorithms") or sdef["algorithms"], planners)
+            fr = substituted_rankings(main, runs, algs, dict(fcfg.get("readings") or {}),
+                                      list(fcfg.get("combination") or []), None, **o)
+            save_csv(fr, "fidelity_rankings.csv")
+            manifest["studies"]["fidelity"] = {"suite": sname, "paper_table": sdef.get("paper_table"),
+                                               "readings": sorted(set(fr["reading"]) - {""})}
+            log(f"fidelity: {fr['setting'].nunique() - 1} setting(s) in the {sname} suite's ranking")
 
     # Page test on convergence traces
     pcfg = cfg.get("page")

@@ -70,7 +70,7 @@ DEFAULT_SUITES = {
 }
 
 RESERVED = ("page", "sensitivity", "table3", "violin_exclude", "convergence_top", "options", "warm_start",
-            "rl_study")
+            "rl_study", "fidelity")
 
 
 def load_suites(path: str | Path | None) -> dict:

@@ -108,3 +108,63 @@ def test_plugin_through_environment_and_cli(plugin_dir):
     rec = json.loads(ran.strip().splitlines()[-1])
     assert rec["planner"] == NAME and rec["status"] == "ok"
     assert rec["fes_used"] == rec["budget"] == 622
+
+
+def test_a_new_baseline_joins_its_suite_and_leaves_the_agreement_with_the_paper_unchanged(plugin_dir, tmp_path,
+                                                                                           monkeypatch):
+    """The guide's planner, loaded as a plugin in the smoke experiment, is in the metaheuristics suite
+    with no config edited: in its statistics, tables and figures; the agreement with the paper (Kendall's
+    tau) is computed over the paper's algorithms and stays what it is without the new planner."""
+    import pandas as pd
+    import yaml
+
+    import report.figures as figures
+    from rp2b.aggregate import records_to_frame
+    from rp2b.pipeline import resolve
+    from report.paper import paper_table, ranking_agreement
+    from report.tables import build_tables
+    from stats.pipeline import run_all
+    from stats.suites import METAHEURISTICS
+    from stats.synthetic import synthetic_runs
+
+    cfg = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    cfg["plugins"] = [MODULE]
+    exp = resolve(cfg)
+    suite = exp.suites["metaheuristics"]
+    assert NAME in exp.planners and suite["algorithms"] == METAHEURISTICS + [NAME]
+    assert suite["paper_algorithms"] == METAHEURISTICS
+    assert NAME not in exp.suites["classical"]["algorithms"]
+    without = {**exp.suites, "metaheuristics": {k: v for k, v in suite.items() if k != "paper_algorithms"}}
+    without["metaheuristics"]["algorithms"] = METAHEURISTICS
+
+    maps = exp.maps
+    others = synthetic_runs(algorithms=list(dict.fromkeys(METAHEURISTICS + ["MODE"])), maps=maps, n_runs=2,
+                            sensitivity=False, warm_start=False, experiment="smoke")
+    recs = [run(NAME, m, seed=s, budget_scale=0.02).to_dict() for m in maps for s in (1, 2)]
+    new = records_to_frame(recs).assign(experiment="smoke", study="main", variant="",
+                                        run=[0, 1] * len(maps))
+    runs = pd.concat([others, new[others.columns]], ignore_index=True)
+    a, b = tmp_path / "with", tmp_path / "without"
+    run_all(runs, exp.suites, a, log=lambda *x: None)
+    run_all(others, without, b, log=lambda *x: None)
+    summ = pd.read_csv(a / "metaheuristics_summary.csv")
+    assert NAME in set(summ["algorithm"])
+    # the agreement with the paper: on the paper's algorithms alone, the same as without the new one
+    assert (a / "metaheuristics_paper_summary.csv").read_bytes() == (b / "metaheuristics_summary.csv").read_bytes()
+    paper = paper_table("table2")
+    tau = {k: ranking_agreement(pd.read_csv(d / f), paper)["friedman_rank"]["tau"]
+           for k, d, f in (("with", a, "metaheuristics_paper_summary.csv"), ("without", b, "metaheuristics_summary.csv"))}
+    assert tau["with"] == tau["without"]
+    # tables
+    build_tables(a, tmp_path / "tables", log=lambda *x: None)
+    assert NAME in set(pd.read_csv(tmp_path / "tables" / "metaheuristics_table.csv")["Alg."])
+    # figures: every per-map figure of the suite draws the new planner (the drawing itself is stubbed)
+    drawn = {}
+    for fig in ("violin", "paths"):
+        monkeypatch.setattr(figures, fig, lambda runs, m, algs, path, *x, _f=fig, **k: drawn.setdefault(_f, []).append(
+            (path.name, list(algs))))
+    monkeypatch.setattr(figures, "map_gallery", lambda *x, **k: None)
+    figures.build_figures(runs, a, tmp_path / "figures", log=lambda *x: None)
+    for fig in ("violin", "paths"):
+        mh = [algs for name, algs in drawn[fig] if "metaheuristics" in name]
+        assert len(mh) == len(maps) and all(NAME in algs for algs in mh), fig

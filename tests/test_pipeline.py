@@ -77,10 +77,10 @@ def test_invalid_value_stops_before_any_job(tmp_path):
 def test_paper_dry_run_lists_every_planner_map_and_seed():
     load_all()
     exp = resolve(yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
-    literal = {"QSMODE-literal", "DQSMODE-literal"}          # run in the rl study only
-    literal |= {"DWA-coarse-plan", "DQSMODE-first-learning"}   # earlier defaults, run by name only
-    literal |= {"DWA-noplan", "CMAES-cma"}                     # in no suite, run by name only
-    planners = [n for n, c in REGISTRY.items() if c.family != "test" and not n.startswith("_") and n not in literal]
+    # the planners registered for the main study (their ``studies``), and only those
+    planners = [n for n, c in REGISTRY.items() if c.family != "test" and "main" in c.studies]
+    assert len(planners) == 25 and not {"DWA-noplan", "CMAES-cma", "QSMODE-literal", "DWA-coarse-plan",
+                                        "DQSMODE-first-learning", "literal+cells", "CMAES-no-restart"} & set(planners)
     main = [j for j in exp.jobs if j.study == "main"]
     assert {(j.planner, m) for j in main for m in j.maps} == {(p, f"M{i}") for p in planners for i in range(1, 51)}
     assert all(j.runs == "0-29" for j in main)
@@ -186,17 +186,19 @@ def test_interrupted_run_resumes_without_redoing_finished_work(tmp_path):
 def test_rl_study_jobs_share_seeds_and_check_their_names():
     from rp2b.batch import run_job
     from rp2b.maps import get_map
+    from rp2b.registry import register_variant
     cfg = _base(studies={"rl": {"enabled": True, "maps": ["M3"], "runs": 2, "reference": "MODE",
-                                "configurations": [{"name": "MODE", "planner": "MODE"},
-                                                   {"name": "Q+cells", "planner": "QSMODE-literal",
-                                                    "settings": {"mode2_transitions": "cells"}}]}})
+                                "configurations": ["MODE", "literal+cells"]}})
     exp = resolve(cfg)
     rl = [j for j in exp.jobs if j.study == "rl"]
-    assert [j.variant for j in rl] == ["MODE", "Q+cells"] and rl[1].settings == {"mode2_transitions": "cells"}
-    assert rl[1].key == "rl/Q_cells/M3"
+    # an ablation runs as the planner it varies, with its one setting, under its own name
+    assert [j.variant for j in rl] == ["MODE", "literal+cells"]
+    assert rl[1].planner == "QSMODE-literal" and rl[1].settings == {"mode2_transitions": "cells"}
+    assert rl[1].key == "rl/literal_cells/M3"
     args = job_command_args(exp, rl[1])
     assert args[args.index("--seed-key") + 1] == "rl-study"
     assert exp.suites["rl_study"]["reference"] == "MODE"
+    assert exp.suites["rl_study"]["configurations"] == ["MODE", "literal+cells"]
     # the same seeds for every configuration
     import tempfile
     with tempfile.TemporaryDirectory() as d:
@@ -206,30 +208,44 @@ def test_rl_study_jobs_share_seeds_and_check_their_names():
                            study="rl", variant=j.variant, run_dir=f"{d}/{j.variant_slug}", out=f"{d}/{j.variant_slug}.json",
                            seed_key=j.seed_key, log=open("/dev/null", "w"))
             seeds[j.variant] = [r["seed"] for r in recs]
-        assert seeds["MODE"] == seeds["Q+cells"]
-    # a configuration on a subset of the maps and the first runs: the same seeds there
+        assert seeds["MODE"] == seeds["literal+cells"]
+    # the ablations on a subset of the maps and the first runs: the same seeds there
     sub = _base(studies={"rl": {"enabled": True, "maps": ["M3", "M5"], "runs": 3, "reference": "MODE",
-                                "configurations": [{"name": "MODE", "planner": "MODE"},
-                                                   {"name": "few", "planner": "MODE", "maps": ["M5"], "runs": 1}]}})
+                                "configurations": ["MODE", "QSMODE", "QSMODE-cells"],
+                                "ablations": {"maps": ["M5"], "runs": 1}}})
     jobs = {j.variant: j for j in resolve(sub).jobs if j.study == "rl"}
-    assert jobs["MODE"].maps == ["M3", "M5"] and jobs["MODE"].runs == "0-2"
-    assert jobs["few"].maps == ["M5"] and jobs["few"].runs == "0-0" and jobs["few"].seed_key == "rl-study"
-    outside = _base(studies={"rl": {"enabled": True, "maps": ["M3"], "configurations": [
-        {"name": "MODE", "planner": "MODE"}, {"name": "x", "planner": "MODE", "maps": ["M4"]}]}})
-    with pytest.raises(ConfigError, match=r"studies\.rl\.configurations\.x\.maps.*M4"):
+    assert jobs["MODE"].maps == jobs["QSMODE"].maps == ["M3", "M5"] and jobs["QSMODE"].runs == "0-2"
+    assert jobs["QSMODE-cells"].maps == ["M5"] and jobs["QSMODE-cells"].runs == "0-0"
+    assert jobs["QSMODE-cells"].seed_key == "rl-study" and jobs["QSMODE-cells"].planner == "QSMODE"
+    # the study's configurations by default: its headline planners and every ablation
+    full = resolve(_base(studies={"rl": {"enabled": True, "maps": ["M3"]}}))
+    confs = full.suites["rl_study"]["configurations"]
+    assert confs[:5] == ["MODE", "QSMODE-literal", "QSMODE", "DQSMODE-literal", "DQSMODE"]
+    assert set(confs[5:]) == {n for n, c in REGISTRY.items() if "rl-ablation" in c.studies}
+    outside = _base(studies={"rl": {"enabled": True, "maps": ["M3"], "configurations": ["MODE", "QSMODE-cells"],
+                                    "ablations": {"maps": ["M4"]}}})
+    with pytest.raises(ConfigError, match=r"studies\.rl\.ablations\.maps.*M4"):
         resolve(outside)
-    bad = _base(studies={"rl": {"enabled": True, "configurations": [{"name": "a+b", "planner": "MODE"},
-                                                                    {"name": "a_b", "planner": "MODE"},
-                                                                    {"name": "MODE", "planner": "MODE"}]}})
-    with pytest.raises(ConfigError, match="same file name"):
-        resolve(bad)
-    noref = _base(studies={"rl": {"enabled": True, "configurations": [{"name": "x", "planner": "MODE"}]}})
+    unknown = _base(studies={"rl": {"enabled": True, "configurations": ["MODE", "QSMODE+nothing"]}})
+    with pytest.raises(ConfigError, match=r"studies\.rl\.configurations.*QSMODE\+nothing"):
+        resolve(unknown)
+    noref = _base(studies={"rl": {"enabled": True, "configurations": ["QSMODE", "DQSMODE"]}})
     with pytest.raises(ConfigError, match="reference"):
         resolve(noref)
-    badset = _base(studies={"rl": {"enabled": True, "configurations": [
-        {"name": "MODE", "planner": "MODE"}, {"name": "q", "planner": "QSMODE", "settings": {"q_init": "maybe"}}]}})
-    with pytest.raises(ConfigError, match="q_init"):
-        resolve(badset)
+    # two names with one file name are refused
+    from planners.qsmode import QSMODE
+    register_variant("Tq+a", QSMODE, family="test", studies=("rl-ablation",), q_init="pessimistic")
+    register_variant("Tq_a", QSMODE, family="test", studies=("rl-ablation",), q_init="zero")
+    try:
+        bad = _base(studies={"rl": {"enabled": True, "configurations": ["MODE", "Tq+a", "Tq_a"]}})
+        with pytest.raises(ConfigError, match="same file name"):
+            resolve(bad)
+    finally:
+        REGISTRY.pop("Tq+a"), REGISTRY.pop("Tq_a")
+    # a variant with a bad setting is refused when it is registered, naming the setting
+    with pytest.raises(ValueError, match="q_init"):
+        register_variant("Tq-bad", QSMODE, family="test", q_init="maybe")
+    assert "Tq-bad" not in REGISTRY
 
 
 def test_config_accepts_aliases_and_any_case_and_keeps_the_registered_names():
@@ -245,7 +261,8 @@ def test_config_accepts_aliases_and_any_case_and_keeps_the_registered_names():
     assert {j.slug for j in main if j.planner == "A*"} == {"Astar"}
     assert all(j.settings == {"CR": 0.8} for j in main if j.planner == "DE")
     assert len([j for j in main if j.planner == "A*"]) == 1  # maps_per_job 5 for A*: one job over the five maps
-    assert exp.suites["classical"] == {"algorithms": ["A*", "RRT*", "DQSMODE"], "reference": "DQSMODE"}
+    assert exp.suites["classical"]["algorithms"] == ["A*", "RRT*", "DQSMODE"]
+    assert exp.suites["classical"]["reference"] == "DQSMODE"
     assert exp.suites["violin_exclude"] == ["BAS"]
     with pytest.raises(ConfigError, match=r"'planner_settings': 'de' names DE, which is already given"):
         resolve(_base(planner_settings={"DE": {}, "de": {}}))

@@ -1,8 +1,9 @@
 """Dynamic window approach without a global plan (Fox, Burgard and Thrun 1997), "DWA-noplan".
 
 The plan-less DWA that was the project's "DWA" before the plan-following one
-(:mod:`.dwa`, the registered "DWA"); kept as a registered variant so its
-results stay reproducible. It steers towards the goal itself, so it stops in
+(:mod:`.dwa`, the registered "DWA"): a planner of its own (it shares the
+local controller's Table 1 numbers, not its control loop), kept by name only
+(``studies = ()``) so its results stay reproducible. It steers towards the goal itself, so it stops in
 front of the first obstacle on the start-goal line (docs/classical.md).
 
 Fox, Burgard and Thrun (1997), "The dynamic window approach to collision
@@ -76,6 +77,7 @@ def _normalise(t: np.ndarray) -> np.ndarray:
 class DWANoPlan(Planner):
     name = "DWA-noplan"
     family = "classical"
+    studies = ()                    # by name only: no suite compares it
     kind = "polyline"
     reference = ("Fox, Burgard & Thrun 1997 (IEEE RAM 4:23); Kong & Cheng 2023; Chang et al. 2021; "
                  "Reda et al. 2025, Table 1")

@@ -52,6 +52,7 @@ class CMAESCma(AskTellPlanner):
 
     name = "CMAES-cma"
     family = "metaheuristic"
+    studies = ()                    # by name only: the compiled CMAES is the default
     reference = ("N. Hansen, A. Ostermeier, Completely Derandomized Self-Adaptation in "
                  "Evolution Strategies, Evolutionary Computation 9(2):159-195, 2001")
     kind = "waypoint"

@@ -1,5 +1,5 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: An RP2B-24 experiment (config/*.yaml). Names (planners, maps) are checked against the registry and the maps after this schema; planner names in any case and the aliases astar, a_star, rrtstar, rrt_star are replaced by the registered names.
+description: An RP2B-24 experiment (config/*.yaml). Names (planners, maps) are checked against the registry and the maps after this schema; planner names in any case and the aliases astar, a_star, rrtstar, rrt_star are replaced by the registered names. A key left out takes its value from rp2b/data/experiment_defaults.yaml.
 type: object
 additionalProperties: false
 required: [experiment, planners, maps, runs, budget_scale]
@@ -16,8 +16,8 @@ properties:
     pattern: "^[A-Za-z0-9_-]+$"
     description: name of the experiment; results go to results/<experiment>/
   description: {type: string}
-  planners: {$ref: "#/definitions/names", description: "'all' (every registered planner) or a list of names (any case, or an alias such as astar)"}
-  exclude_planners: {type: array, items: {type: string}}
+  planners: {$ref: "#/definitions/names", description: "'all' (every planner registered for the main study) or a list of registered names (any case, or an alias such as astar)"}
+  exclude_planners: {type: array, items: {type: string}, description: "planners left out of 'all' (none of the project's configs needs one)"}
   maps: {$ref: "#/definitions/names", description: "'all' or a list of map ids"}
   maps_file: {type: string, description: "optional JSON/YAML file of user maps (same schema as the built-in ones)"}
   runs: {type: integer, minimum: 1, description: "runs (seeds) per planner and map"}
@@ -66,6 +66,20 @@ properties:
           maps: {$ref: "#/definitions/names"}
           runs: {type: integer, minimum: 1}
           maps_per_job: {type: integer, minimum: 1}
+      fidelity:
+        type: object
+        additionalProperties: false
+        description: "the fidelity readings of docs/fidelity.md (registered variants) on the main study's maps and seeds, each put in its planner's place in a suite's ranking"
+        properties:
+          enabled: {type: boolean}
+          suite: {type: string, description: "the suite whose ranking they enter (metaheuristics)"}
+          readings:
+            description: "'paper-like' (the readings of the paper-like combination), 'all', or a list of registered variants"
+            oneOf:
+              - enum: [paper-like, all]
+              - type: array
+                items: {type: string}
+                minItems: 1
       rl:
         type: object
         additionalProperties: false
@@ -80,19 +94,18 @@ properties:
           configurations:
             type: array
             minItems: 2
-            items:
-              type: object
-              additionalProperties: false
-              required: [name, planner]
-              properties:
-                name: {type: string, pattern: "^[A-Za-z0-9_.=+ -]+$"}
-                planner: {type: string}
-                settings: {type: object}
-                maps: {$ref: "#/definitions/names", description: "this configuration's maps (a subset of the study's; default: the study's)"}
-                runs: {type: integer, minimum: 1, description: "this configuration's runs, the first of the study's seeds (default: the study's)"}
+            items: {type: string}
+            description: "registered planners and variants (python -m rp2b planners; the study's default: its headline planners and single-setting ablations)"
+          ablations:
+            type: object
+            additionalProperties: false
+            description: "maps and runs of the single-setting ablations (a subset of the study's maps, the first of its runs; default: the study's)"
+            properties:
+              maps: {$ref: "#/definitions/names"}
+              runs: {type: integer, minimum: 1}
   suites:
     type: object
-    description: "comparison suites of the statistics (see docs/statistics.md)"
+    description: "comparison suites of the statistics (see docs/statistics.md); a suite's 'families' adds every main-study planner of those families to its 'algorithms'; null removes a default suite"
   report:
     type: object
     properties:
