@@ -270,13 +270,9 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
             for chunk, part in _chunks(maps, maps_per_job(base)):
                 jobs.append(Job("fidelity", base, slug(base), chunk, part, f"0-{runs - 1}", s, variant=name))
 
+    # (the statistics' options are the schema's to check, and stats.suites.load_suites's: the core
+    # imports nothing above it)
     suites = dict(config.get("suites") or {})
-    if isinstance(suites.get("options"), dict):
-        from stats.suites import check_tie_options
-        try:
-            check_tie_options(suites["options"], "suites")
-        except ValueError as e:
-            raise ConfigError(str(e)) from None
     for name, suite in suites.items():
         if not isinstance(suite, dict):
             continue
@@ -332,7 +328,11 @@ def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, 
     names = [_planner(c, registered, "studies.rl.configurations") for c in rl.get("configurations") or []]
     if not names:
         raise ConfigError("config key 'studies.rl.configurations': expected a non-empty list of registered names")
-    _names(names, registered, "studies.rl.configurations")
+    bad = [n for n in names if n not in registered]
+    if bad:
+        tagged = [n for n in registered if {"rl", "rl-ablation"} & set(REGISTRY[n].studies)]
+        raise ConfigError(f"config key 'studies.rl.configurations': unknown name(s) {', '.join(map(str, bad))}; "
+                          f"the study's: {', '.join(tagged)}; or any registered planner (python -m rp2b planners)")
     if len(set(names)) != len(names):
         raise ConfigError(f"config key 'studies.rl.configurations': a name is given twice ({', '.join(names)})")
     ref = _planner(rl.get("reference", "MODE"), registered, "studies.rl.reference")

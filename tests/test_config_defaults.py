@@ -86,4 +86,4 @@ def test_every_experiment_config_is_validated_alone_by_snakemake():
                        check=True)
     assert "run_job" in r.stdout
     full = resolve(yaml.safe_load((ROOT / "config/full.yaml").read_text()))
-    assert {j.study for j in full.jobs} == {"main"}
+    assert {j.study for j in full.jobs} == {"main", "fidelity"}      # the other studies: off by default

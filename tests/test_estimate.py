@@ -60,12 +60,13 @@ def test_warm_start_pairs_and_study_configurations_count_at_their_planners_time(
     exp = _exp(planners=["DE"], maps=["M1"], studies={
         "warm_start": {"enabled": True, "planner": "DQSMODE", "maps": ["M1"], "runs": 2},
         "rl": {"enabled": True, "maps": ["M1"], "runs": 2, "reference": "MODE",
-               "configurations": [{"name": "MODE", "planner": "MODE"},
-                                  {"name": "x", "planner": "MODE", "settings": {"f_init": 0.7}, "runs": 1}]}})
-    t = pd.DataFrame({"planner": ["DE", "DQSMODE", "MODE"], "map": ["M1"] * 3, "seconds": [1.0, 3.0, 2.0]})
+               "configurations": ["MODE", "QSMODE-cells"], "ablations": {"runs": 1}}})
+    t = pd.DataFrame({"planner": ["DE", "DQSMODE", "MODE", "QSMODE"], "map": ["M1"] * 4,
+                      "seconds": [1.0, 3.0, 2.0, 4.0]})
     e = estimate(exp, t, startup_s=0.0)
     assert e.work_s["warm_start"] == pytest.approx(2 * 2 * 3.0 * 0.5)     # cold + warm per run
-    assert e.work_s["rl"] == pytest.approx((2 + 1) * 2.0 * 0.5)
+    # MODE's 2 runs at MODE's time, the ablation's 1 run at the time of QSMODE, the planner it varies
+    assert e.work_s["rl"] == pytest.approx((2 * 2.0 + 1 * 4.0) * 0.5)
 
 
 def test_times_table_round_trip_and_from_runs(tmp_path):

@@ -24,7 +24,9 @@ from rp2b.problem import BudgetExhausted, Problem
 from rp2b.registry import get_planner, planner_names
 from rp2b.runner import run
 
-NAMES = planner_names(family="metaheuristic")
+#: every metaheuristic implementation (a registered variant is one of these with some settings changed,
+#: a reading of docs/fidelity.md, and is checked by its own records: tests/test_named_configurations.py)
+NAMES = [n for n in planner_names(family="metaheuristic") if not get_planner(n).variant_of]
 OURS = ["GA", "DE", "SA", "PSO", "ABC", "CSO", "CSOA", "FA"]
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "baselines.md"
 

@@ -50,11 +50,6 @@ def run_one(planner: str, settings: dict | None, kind: str) -> dict:
     return run(planner, SAMPLE_MAP, SEED, budget_scale=SCALE[kind], settings=settings or None).comparable()
 
 
-def _records_name() -> str:
-    # the cma package sums Python floats with the built-in sum(), compensated since 3.12
-    return "named_configuration_records" + ("_py312" if sys.version_info >= (3, 12) else "")
-
-
 def _before_the_change() -> list[tuple[str, str, dict]]:
     """(name, planner, settings) of every named configuration at the commit the sample was written:
     the registered planners, the rl study's configurations (config/paper.yaml) and the fidelity

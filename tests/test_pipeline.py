@@ -115,7 +115,11 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     # one job per (planner, 10 maps), except the classical planners: one job over all 50 maps
     assert len(main) == (len(planners) - len(classical)) * 5 + len(classical)
     n_rl = sum(5 if c in headline else 2 for c in confs)                 # 16 maps: chunks of 10 and 6
-    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 5 + 5 + n_rl
+    # the fidelity study: the four paper-like readings, each as its planner (jobs of 10 maps, 30 runs)
+    fid = [j for j in exp.jobs if j.study == "fidelity"]
+    assert {j.variant for j in fid} == {n for n, c in REGISTRY.items() if "paper-like" in c.studies}
+    assert all(j.runs == "0-29" and not j.seed_key and j.planner == REGISTRY[j.variant].variant_of for j in fid)
+    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 5 + 5 + n_rl + 4 * 5
 
 
 # ----------------------------------------------------------------------------- running
@@ -142,9 +146,13 @@ def test_one_run_rerun_alone_gives_the_same_record(tmp_path):
     _snakemake(tmp_path, cfg, "results/ptest/runs.parquet")
     rec = json.loads((tmp_path / "results/ptest/runs/main/TestRandom/M5/run2.json").read_text())
     out = tmp_path / "alone"
+    # the job's own arguments (its command, `snakemake -p`), run 2 alone; the cost options are the
+    # experiment's (rp2b/data/experiment_defaults.yaml), which a record's settings_digest covers
+    from rp2b.pipeline import with_defaults
+    cost = json.dumps(with_defaults(yaml.safe_load(cfg.read_text()))["cost"], sort_keys=True)
     subprocess.run([sys.executable, "-m", "rp2b", "run-job", "--planner", "TestRandom", "--map", "M5",
                     "--runs", "2", "--base-seed", "11", "--budget-scale", "0.01", "--experiment", "ptest",
-                    "--run-dir", str(out), "--out", str(out / "job.json")],
+                    "--cost-options", cost, "--run-dir", str(out), "--out", str(out / "job.json")],
                    env={**_env(), "RP2B_PLUGINS": "pipeline_test_planners"}, check=True, capture_output=True)
     again = json.loads((out / "M5" / "run2.json").read_text())
     for d in (rec, again):

@@ -81,8 +81,10 @@ def test_bad_tie_options_are_refused_naming_file_and_field(tmp_path, opts, patte
     p.write_text(json.dumps({"options": opts}))
     with pytest.raises(ValueError, match=f"{p}.*{pattern}"):
         load_suites(p)
-    from rp2b.pipeline import ConfigError, resolve
+    # the experiment's config: refused by its schema before any job (the core does not import stats)
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
     cfg = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
     cfg["suites"]["options"] = opts
-    with pytest.raises(ConfigError, match=pattern):
-        resolve(cfg)
+    with pytest.raises(WorkflowError, match=opts and list(opts)[0]):
+        validate(cfg, str(ROOT / "workflow/schemas/config.schema.yaml"))

@@ -106,6 +106,17 @@ properties:
   suites:
     type: object
     description: "comparison suites of the statistics (see docs/statistics.md); a suite's 'families' adds every main-study planner of those families to its 'algorithms'; null removes a default suite"
+    properties:
+      options:
+        type: object
+        description: "options of the statistics (stats/suites.py DEFAULT_OPTIONS)"
+        properties:
+          tie_tolerance: {type: number, minimum: 0, description: "options.tie_tolerance must be a finite number >= 0"}
+          tie_decimals:
+            description: "options.tie_decimals must be null or an integer >= 0"
+            oneOf:
+              - type: "null"
+              - {type: integer, minimum: 0}
   report:
     type: object
     properties:
