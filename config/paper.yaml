@@ -30,7 +30,7 @@ studies:
     maps: all
     runs: 5
     maps_per_job: 10
-  # the rl study is ours, not the paper's (docs/study_rl.md): the five configurations on all 50 maps x 3
+  # the rl study is ours, not the paper's (studies/study_rl.md): the five configurations on all 50 maps x 3
   # runs; each single-setting ablation on 16 maps x 2 runs (the first 2 seeds of the same maps), enough
   # for a Holm-corrected Wilcoxon test over 18 comparisons to detect an effect of one sign on about
   # 13 of the 16 maps (on 8 maps no p-value could pass Holm's threshold). docs/paper_run.md: its cost.

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from rp2b.kernels import _segment_hits_circle, _segment_hits_rect, batch_spline_samples, path_length
+from rp2b.kernels import segment_hits_circle, segment_hits_rect, batch_spline_samples, path_length
 
 from rp2b.spline import as_population
 
@@ -47,13 +47,13 @@ def _segment_collides(ax, ay, bx, by, circles, rects):  # pragma: no cover - com
         dx, dy = bx - cx, by - cy
         if dx * dx + dy * dy < r * r:
             return True
-        if _segment_hits_circle(ax, ay, bx, by, cx, cy, r):
+        if segment_hits_circle(ax, ay, bx, by, cx, cy, r):
             return True
     for i in range(rects.shape[0]):
         x0, x1, y0, y1 = rects[i, 0], rects[i, 1], rects[i, 2], rects[i, 3]
         if x0 < bx < x1 and y0 < by < y1:
             return True
-        if _segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
+        if segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
             return True
     return False
 

@@ -10,7 +10,7 @@ SQP local search) follow ``spec/qsmode.md``; docs/qsmode.md lists every
 choice that spec leaves open.
 
 Everything population-wide works on the whole population at once, in the
-compiled kernels of :mod:`planners._mode_kernels`: the random draws over the
+compiled kernels of :mod:`planners.mode_kernels`: the random draws over the
 population (parameters, operators, indices, crossover; two kernel calls per
 generation on the run's ``Generator``, the same numbers as the equivalent
 numpy calls) and the arithmetic between them (mutation, bound repair,
@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
-from planners import _mode_kernels as _k
+from planners import mode_kernels as _k
 from rp2b.planner import Planner
 from rp2b.problem import BudgetExhausted, Problem
 from rp2b.registry import register

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from rp2b.grid import _round_half_away, rasterize
+from rp2b.grid import rasterize, round_half_away_scalar
 from rp2b.maps import Map
 
 __all__ = ["GridWorld", "QTable", "q_updates", "step", "greedy_rollout", "greedy_rollout_fresh", "greedy_rollout_net", "encode_point", "action_steps", "resample_cells",
@@ -322,7 +322,7 @@ T_COLS = 8
 @numba.njit(cache=True)
 def _cell(p, o, res, n):  # pragma: no cover - compiled
     """Cell index of coordinate p: MATLAB round((p - o) / res), clipped to [0, n - 1]."""
-    c = int(_round_half_away((p - o) / res))
+    c = int(round_half_away_scalar((p - o) / res))
     if c < 0:
         c = 0
     elif c > n - 1:

@@ -50,7 +50,7 @@ RL_SETTINGS = tuple(RL_LITERAL)
 DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value_scale": 1.0,
                "dqn_untried_target": False, "dqn_target": "td", "replay_memory": 1000, "batch_size": 32,
                "learning_rate": 1e-3, "dqn_known": "experienced", "dqn_chain_store": "once"}
-#: The network of the learning configuration (chosen from the measurement in docs/study_rl.md).
+#: The network of the learning configuration (chosen from the measurement in studies/study_rl.md).
 #: The tried actions are those the replay memory holds, the population's chains are stored again
 #: when the memory may have overwritten them, and the memory and batch are the paper's n_m and n_b.
 DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 100.0,
@@ -388,5 +388,5 @@ register_variant("DQSMODE-literal", DQSMODE, studies=("rl",),
                  reference=DQSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)",
                  **RL_LITERAL, **DQN_LITERAL)
 register_variant("DQSMODE-first-learning", DQSMODE,
-                 reference=DQSMODE.reference + "; the first learning configuration of its network (docs/study_rl.md)",
+                 reference=DQSMODE.reference + "; the first learning configuration of its network (studies/study_rl.md)",
                  **DQN_FIRST_LEARNING)

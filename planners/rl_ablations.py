@@ -1,4 +1,4 @@
-"""The rl study's single-setting ablations (docs/study_rl.md), each a registered variant.
+"""The rl study's single-setting ablations (studies/study_rl.md), each a registered variant.
 
 Each switches one setting of a headline configuration (MODE, QSMODE-literal, QSMODE,
 DQSMODE-literal, DQSMODE): a learning setting on in the literal QSMODE, off in the learning one, or

@@ -114,7 +114,7 @@ def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
                     f"individual; <b>better/equal/worse</b>: maps where the configuration's median final cost is "
                     f"below / within 1e-4 of / above {_esc(ref)}'s, Wilcoxon p Holm-corrected over the "
                     f"configurations; <b>page</b>: Page's test of configuration - {_esc(ref)} on the median "
-                    f"best-so-far at 10 cut points (docs/study_rl.md).</p>")
+                    f"best-so-far at 10 cut points (studies/study_rl.md).</p>")
         body.append(_table(t))
         body.append(img("rl_goal_share.png", "70%"))
         pm = sd / "rl_study_per_map.csv"
@@ -126,7 +126,7 @@ def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
                     "from the runtime ECDF (targets as in 'Anytime performance'); whether a configuration is "
                     "really better than the reference, from the Bayesian signed-rank test on the paired runs' "
                     "per-map medians. Page's test (the paper's) stays in the table above; it also \"finds\" faster "
-                    "convergence for the literal QSMODE, whose RL part produced nothing (docs/study_rl.md), so "
+                    "convergence for the literal QSMODE, whose RL part produced nothing (studies/study_rl.md), so "
                     "these two are the evidence.</p>")
         body.append(img("ecdf_rl_study.png"))
         if (sd / "bayes.csv").exists():

@@ -41,6 +41,7 @@ from .maps import Circle, Map
 from .spline import as_population
 
 __all__ = ["OccupancyGrid", "rasterize", "DEFAULT_RESOLUTION", "DEFAULT_OUTSIDE_VALUE", "round_half_away",
+           "round_half_away_scalar",
            "bresenham", "grid_polyline_cost", "GridCostModel", "RosMapError", "read_ros_map", "write_ros_map",
            "read_pgm", "write_pgm"]
 
@@ -138,7 +139,8 @@ def round_half_away(u) -> np.ndarray:
 # ----------------------------------------------------------------------------- Bresenham and the grid cost
 
 @njit(cache=True, inline="always")
-def _round_half_away(u):
+def round_half_away_scalar(u):
+    """:func:`round_half_away` of one number, compiled (for the kernels)."""
     a = abs(u)
     r = math.floor(a)
     if a - r >= 0.5:
@@ -224,8 +226,8 @@ def _grid_batch(Q, ox, oy, res, pen, outside, beta, cost, length, penalty):
         L = path_length(Q, p)
         pt = 0.0
         for j in range(m):
-            u = _round_half_away((Q[p, j, 0] - ox) / res)
-            v = _round_half_away((Q[p, j, 1] - oy) / res)
+            u = round_half_away_scalar((Q[p, j, 0] - ox) / res)
+            v = round_half_away_scalar((Q[p, j, 1] - oy) / res)
             u = min(max(u, -lim), lim) if u == u else lim
             v = min(max(v, -lim), lim) if v == v else lim
             cx[j] = int(u)

@@ -46,7 +46,7 @@ from numba.extending import intrinsic
 
 __all__ = ["polyline_eval", "spline_samples", "sample_intervals", "spline_factors", "broad_phase",
            "batch_spline_eval", "batch_polyline_eval", "batch_spline_eval_bp", "batch_polyline_eval_bp",
-           "batch_spline_samples",
+           "batch_spline_samples", "segment_hits_circle", "segment_hits_rect", "path_length",
            "PATH_BLOCK", "GRID_CELLS"]
 
 #: Paths whose splines are solved together (columns of the (k, 2P) arrays).
@@ -97,7 +97,7 @@ def _segments_intersect(p1x, p1y, p2x, p2y, p3x, p3y, p4x, p4y):
 
 
 @njit(cache=True)
-def _segment_hits_circle(ax, ay, bx, by, cx, cy, r):
+def segment_hits_circle(ax, ay, bx, by, cx, cy, r):
     if max(ax, bx) < cx - r or min(ax, bx) > cx + r or max(ay, by) < cy - r or min(ay, by) > cy + r:
         return False
     dx = bx - ax
@@ -117,7 +117,7 @@ def _segment_hits_circle(ax, ay, bx, by, cx, cy, r):
 
 
 @njit(cache=True)
-def _segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
+def segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
     if max(ax, bx) < x0 or min(ax, bx) > x1 or max(ay, by) < y0 or min(ay, by) > y1:
         return False
     if _segments_intersect(ax, ay, bx, by, x0, y0, x1, y0):
@@ -340,7 +340,7 @@ def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
             cx = circles[b, 0]
             cy = circles[b, 1]
             r = circles[b, 2]
-            if _segment_hits_circle(ax, ay, ex, ey, cx, cy, r):
+            if segment_hits_circle(ax, ay, ex, ey, cx, cy, r):
                 acc[b] += 1.0
             else:
                 fx = ax - cx

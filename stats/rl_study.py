@@ -1,6 +1,6 @@
 """What the RL part adds: the ``rl`` study (configurations on common seeds) and warm against cold.
 
-Per configuration (the runs' ``variant`` in study ``rl``; docs/study_rl.md):
+Per configuration (the runs' ``variant`` in study ``rl``; studies/study_rl.md):
 
 - ``goal_share``: the share of iterations whose rollout reached the goal,
   among the iterations in which the population held a collision-free path

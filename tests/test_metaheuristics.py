@@ -38,7 +38,7 @@ SPHERE_TARGET: dict[str, float] = {"CMAES": 1e-6, "CMAES-cma": 1e-6, "DE": 1e-6,
 SPHERE_NOTES: dict[str, str] = {
     "PSO": ("Table 1's w = 0.3, c1 = c2 = 1 make the swarm contract onto its best point before it "
             "reaches the optimum (best values 0.2-4 over seeds; mealpy's OriginalPSO with the same "
-            "settings also stalls, see docs/validation.md). Held to 'below the initial best'; "
+            "settings also stalls, see studies/validation.md). Held to 'below the initial best'; "
             "test_pso_converges_with_standard_coefficients shows the implementation converges with "
             "the usual constriction-equivalent coefficients."),
     "BAS": "the step and antenna length decay geometrically (eta = 0.95), which freezes the search early.",

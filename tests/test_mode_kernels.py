@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planners import _mode_kernels as _k
+from planners import mode_kernels as _k
 
 
 def _distinct_numpy(rng, N, high, a1=None, a2=None):

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rp2b.kernels import _segment_hits_circle, _segment_hits_rect
+from rp2b.kernels import segment_hits_circle, segment_hits_rect
 from rp2b.maps import Map, Rectangle
 
 __all__ = ["obstacle_arrays", "point_free", "segment_free", "clearance", "clearance_gradient"]
@@ -54,10 +54,10 @@ def segment_free(ax, ay, bx, by, circles, rects):
     if not point_free(ax, ay, circles, rects) or not point_free(bx, by, circles, rects):
         return False
     for i in range(circles.shape[0]):
-        if _segment_hits_circle(ax, ay, bx, by, circles[i, 0], circles[i, 1], circles[i, 2]):
+        if segment_hits_circle(ax, ay, bx, by, circles[i, 0], circles[i, 1], circles[i, 2]):
             return False
     for i in range(rects.shape[0]):
-        if _segment_hits_rect(ax, ay, bx, by, rects[i, 0], rects[i, 1], rects[i, 2], rects[i, 3]):
+        if segment_hits_rect(ax, ay, bx, by, rects[i, 0], rects[i, 1], rects[i, 2], rects[i, 3]):
             return False
     return True
 

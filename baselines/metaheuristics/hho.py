@@ -87,7 +87,7 @@ import math
 import numpy as np
 from numba import njit
 
-from planners._mode_kernels import column_mean
+from planners.mode_kernels import column_mean
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register

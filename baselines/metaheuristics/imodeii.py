@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planners import _mode_kernels as _k
+from planners import mode_kernels as _k
 from planners.mode import MODE, N_OPS
 from rp2b.registry import register
 

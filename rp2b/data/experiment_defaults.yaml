@@ -27,7 +27,7 @@ studies:
     maps: all
     runs: 5
     maps_per_job: 10
-  # what the RL part adds (docs/study_rl.md): registered configurations on common seeds; the
+  # what the RL part adds (studies/study_rl.md): registered configurations on common seeds; the
   # single-setting ablations (planners/rl_ablations.py) may run on fewer maps and runs (ablations)
   rl:
     enabled: false

@@ -83,7 +83,7 @@ properties:
       rl:
         type: object
         additionalProperties: false
-        description: "what the RL part adds: configurations of MODE/QSMODE/DQSMODE on common seeds (docs/study_rl.md)"
+        description: "what the RL part adds: configurations of MODE/QSMODE/DQSMODE on common seeds (studies/study_rl.md)"
         properties:
           enabled: {type: boolean}
           maps: {$ref: "#/definitions/names"}

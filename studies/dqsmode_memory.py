@@ -12,7 +12,7 @@ key=value), then from its final state
   network's best action is the memory's best (mean return), and the median
   gap between the memory's best and second-best returns.
 
-    OMP_NUM_THREADS=1 python scripts/dqsmode_memory.py --maps M3 M8 M11 M12 M14 M30 M45 \\
+    OMP_NUM_THREADS=1 python studies/dqsmode_memory.py --maps M3 M8 M11 M12 M14 M30 M45 \\
         --budget-scale 0.3 dqn_known=experienced replay_memory=20000 batch_size=128 dqn_chain_store=once
 """
 from __future__ import annotations

@@ -8,7 +8,7 @@ print a Markdown report: the median best cost and the range over seeds,
 plus the evaluations the library actually used (mealpy checks its budget
 once per generation and may overshoot; ours stops exactly).
 
-    python scripts/validate_baselines.py [--seeds 3] [--fes 5000]
+    python studies/validate_baselines.py [--seeds 3] [--fes 5000]
         [--maps M4,M14,M22] [--map-scale 0.1] [--out docs/validation_run.md]
 
 mealpy and niapy are optional: pip install mealpy==3.0.3 niapy==2.7.1

@@ -2,7 +2,7 @@
 signed-rank test over the maps (the check that a reimplementation, e.g. the compiled CMAES
 against CMAES-cma, gives statistically indistinguishable final costs).
 
-    python scripts/compare_runs.py A_JOB.json B_JOB.json [--labels A B] [--markdown OUT.md]
+    python studies/compare_runs.py A_JOB.json B_JOB.json [--labels A B] [--markdown OUT.md]
 
 A and B are job outputs (``python -m rp2b run-job ... --out``) or tidy tables (.parquet).
 """

@@ -2,7 +2,7 @@
 planners over 5 seeds, beside the paper's Table 3, and on how many of the 50
 maps each planner's success agrees with Table 3.
 
-    python scripts/classical_table.py [--runs 5] [--out docs/classical_table.md] [--no-variants]
+    python studies/classical_table.py [--runs 5] [--out studies/classical_table.md] [--no-variants]
 
 Agreement on a map: both succeed in at least one run, or both fail in every
 run. After the main table come the same counts for the options measured
@@ -94,7 +94,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--base-seed", type=int, default=2025)
     ap.add_argument("--paper", default=str(PAPER))
-    ap.add_argument("--out", default=str(ROOT / "docs" / "classical_table.md"))
+    ap.add_argument("--out", default=str(ROOT / "studies" / "classical_table.md"))
     ap.add_argument("--doc", default=str(ROOT / "docs" / "classical.md"))
     ap.add_argument("--insert-only", action="store_true")
     ap.add_argument("--no-variants", action="store_true", help="only the six planners' defaults")
