@@ -435,10 +435,6 @@ def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experience
     return n
 
 
-BASELINES = ("none", "distance")
-UNTRIED = ("target", "mask")
-KNOWN = ("experienced", "replay")
-MEMORIES = ("ring", "distinct")
 
 
 def distance_baseline(world, gamma: float) -> np.ndarray:
@@ -468,16 +464,7 @@ class CellDQN:
                  lr: float, hidden: tuple[int, int], value_scale: float, q0: float, untried_target: bool,
                  baseline: str = "none", untried: str = "target", embed_std: float = 1.0,
                  known: str = "experienced", memory_kind: str = "ring"):
-        if memory_kind not in MEMORIES:
-            raise ValueError(f"dqn_memory must be one of {MEMORIES}, got {memory_kind!r}")
-        if known not in KNOWN:
-            raise ValueError(f"dqn_known must be one of {KNOWN}, got {known!r}")
-        if baseline not in BASELINES:
-            raise ValueError(f"dqn_baseline must be one of {BASELINES}, got {baseline!r}")
-        if untried not in UNTRIED:
-            raise ValueError(f"dqn_untried must be one of {UNTRIED}, got {untried!r}")
-        if not embed_std > 0:
-            raise ValueError(f"dqn_embed_std must be positive, got {embed_std!r}")
+        # the values are DQSMODE's settings, checked there (choices and check()): one source
         self.world = world
         self.baseline, self.untried, self.known = baseline, untried, known
         self.gamma, self.batch, self.n_freq, self.lr = float(gamma), int(batch), int(n_freq), float(lr)

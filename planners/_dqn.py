@@ -50,6 +50,7 @@ class QNetwork(nn.Module):
 
 #: Inputs of this (torch) Q-network: the paper's scaled (x, y), or with Fourier features. The cell
 #: input (``dqn_input = "cell"``) is :class:`planners._cell_dqn.CellDQN`.
+#: The inputs this network takes (DQSMODE's ``dqn_input`` values other than "cell", checked there).
 ENCODINGS = ("xy", "fourier")
 
 
@@ -140,8 +141,6 @@ class DQNAgent:
         self.gamma = float(gamma)
         self.batch = int(batch)
         self.n_freq = int(n_freq)
-        if encoding not in ENCODINGS:
-            raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
         self.encoding = encoding
         self.fourier = int(fourier) if encoding == "fourier" else 0
         self.value_scale = float(value_scale)

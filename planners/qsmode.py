@@ -50,12 +50,6 @@ RL_SETTINGS = tuple(RL_LITERAL)
 DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value_scale": 1.0,
                "dqn_untried_target": False, "dqn_target": "td", "replay_memory": 1000, "batch_size": 32,
                "learning_rate": 1e-3, "dqn_known": "experienced", "dqn_chain_store": "once"}
-#: The network of the learning configuration (chosen from the measurement in studies/study_rl.md).
-#: The tried actions are those the replay memory holds, the population's chains are stored again
-#: when the memory may have overwritten them, and the memory and batch are the paper's n_m and n_b.
-DQN_LEARNING = {"dqn_hidden": [32, 32], "dqn_input": "cell", "dqn_fourier": 8, "dqn_value_scale": 100.0,
-                "dqn_untried_target": True, "dqn_target": "chain_return", "replay_memory": 1000,
-                "batch_size": 32, "learning_rate": 3e-3, "dqn_known": "replay", "dqn_chain_store": "held"}
 #: The learning DQSMODE as first configured: every action ever taken counts as tried, each chain is
 #: stored once, a memory of 20 000 moves and batches of 128 (kept by name, bit for bit).
 DQN_FIRST_LEARNING = {"dqn_known": "experienced", "dqn_chain_store": "once", "replay_memory": 20000,
@@ -260,35 +254,65 @@ class DQSMODE(QSMODE):
 
     name = "DQSMODE"
     reference = "Reda et al. 2025, Artif. Intell. Rev. 58:142, Sect. 5.3.3-5.3.5, Algorithm 1, Table 1"
+    #: The learning configuration's values, each written once (the literal reading's are
+    #: DQN_LITERAL); settings of one network only are grouped under it (see check()).
     defaults = {
         **{k: v for k, v in QSMODE.defaults.items() if k != "alpha"},  # Eq. (20) has no alpha
+        # Algorithm 1 and Table 1, both networks
         "replay_memory": 1000,      # n_m
         "batch_size": 32,           # n_b
         "n_freq": 5,                # target network copied every N_freq training steps
-        "learning_rate": 1e-3,      # Adam step size (not given in the paper; MATLAB's default)
         "dqn_steps": 1,             # gradient steps per RL phase (-1: one per transition, the paper)
-        "dqn_baseline": "none",     # cell network: "distance" adds -d(s', goal) / (1 - gamma) to its outputs
-        "dqn_embed_std": 1.0,       # cell network: standard deviation of the table's N(0, s^2) start
-        "dqn_untried": "target",    # cell network: untried actions trained towards q0 ("target") or only masked
-        "dqn_memory": "ring",       # cell network: replay memory of every move, or of distinct (cell, action) pairs
-        "dqn_chain_store": "once",  # cell network: each candidate's chain stored once, or again when overwritten
-        "dqn_known": "experienced",  # cell network: tried actions are those ever taken, or those the memory holds
-        **DQN_LEARNING,             # network size, input and value scale of the learning configuration
+        # open in the paper; the learning configuration's values (studies/study_rl.md), the literal's in DQN_LITERAL
+        "learning_rate": 3e-3,      # Adam step size (literal: 1e-3, MATLAB's default)
+        "dqn_input": "cell",        # "cell": a network on a learned table of the cells (planners/_cell_dqn.py);
+                                    # "xy": the scaled cell centre, the paper's (planners/_dqn.py); "fourier"
+        "dqn_hidden": [32, 32],     # two hidden sizes; [] = the paper's NH1 = round(2/3 * 2 + n_a), NH2 = ceil(NH1 / 2)
+        "dqn_value_scale": 100.0,   # outputs scaled by this (literal: 1, raw Q values; <= 0: automatic)
+        "dqn_untried_target": True,  # untried actions trained towards the Q start (literal: false)
+        "dqn_target": "chain_return",  # "chain_return": the chain's discounted return; "td": Eq. (20) (literal)
+        # the xy network only (dqn_input "xy" or "fourier")
+        "dqn_fourier": 8,           # Fourier frequencies of the "fourier" input
+        # the cell network only (dqn_input "cell"); the value each must keep with the xy network: CELL_ONLY
+        "dqn_known": "replay",      # tried actions: those the replay memory holds ("experienced": ever taken)
+        "dqn_chain_store": "held",  # chains stored again when the memory may have overwritten them ("once")
+        "dqn_baseline": "none",     # "distance" adds -d(s', goal) / (1 - gamma) to its outputs
+        "dqn_embed_std": 1.0,       # standard deviation of the table's N(0, s^2) start
+        "dqn_untried": "target",    # untried actions trained towards q0 ("target") or only masked ("mask")
+        "dqn_memory": "ring",       # replay memory of every move ("ring"), or of distinct (cell, action) pairs
     }
+    #: The cell network's own settings, with the value each must have when the xy network runs.
+    CELL_ONLY = {"dqn_baseline": "none", "dqn_untried": "target", "dqn_embed_std": 1.0, "dqn_known": "experienced",
+                 "dqn_memory": "ring", "dqn_chain_store": "once"}
 
     choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return"),
                "dqn_baseline": ("none", "distance"), "dqn_untried": ("target", "mask"),
                "dqn_known": ("experienced", "replay"), "dqn_memory": ("ring", "distinct"),
                "dqn_chain_store": ("once", "held")}
 
+    def check(self) -> None:
+        from rp2b.planner import SettingsError
+        s = self.settings
+        hidden = [int(h) for h in s["dqn_hidden"]]
+        if hidden and (len(hidden) != 2 or min(hidden) < 1):
+            raise SettingsError(f"planner {self.name}: setting 'dqn_hidden' must be [] (the paper's NH1, NH2) or "
+                                f"two positive sizes, got {s['dqn_hidden']!r}")
+        if not float(s["dqn_embed_std"]) > 0:
+            raise SettingsError(f"planner {self.name}: setting 'dqn_embed_std' must be positive, got "
+                                f"{s['dqn_embed_std']!r}")
+        if s["dqn_input"] != "cell":
+            for k, neutral in self.CELL_ONLY.items():
+                if s[k] != neutral:
+                    raise SettingsError(f"planner {self.name}: setting {k!r} = {s[k]!r} applies to the cell network "
+                                        f"only (dqn_input = 'cell'); with dqn_input = {s['dqn_input']!r} it must be "
+                                        f"{neutral!r}")
+
     def _make_agent(self, rng: np.random.Generator):
         s = self.settings
         scale = float(s["dqn_value_scale"])
         if scale <= 0:   # automatic: the size of the pessimistic start, so targets lie in about [-1, 0]
             scale = abs(float(s["reward_floor"]) / (1.0 - float(s["gamma"])))
-        hidden = tuple(int(h) for h in s["dqn_hidden"]) or None
-        if hidden is not None and (len(hidden) != 2 or min(hidden) < 1):
-            raise ValueError(f"dqn_hidden must be [] (the paper's NH1, NH2) or two positive sizes, got {hidden}")
+        hidden = tuple(int(h) for h in s["dqn_hidden"]) or None       # checked in check()
         if s["dqn_input"] == "cell":
             from ._cell_dqn import CellDQN
             return CellDQN(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
@@ -296,10 +320,6 @@ class DQSMODE(QSMODE):
                            baseline=s["dqn_baseline"], untried=s["dqn_untried"],
                            embed_std=float(s["dqn_embed_std"]), known=s["dqn_known"],
                            memory_kind=s["dqn_memory"])
-        for k, neutral in (("dqn_baseline", "none"), ("dqn_untried", "target"), ("dqn_embed_std", 1.0),
-                           ("dqn_known", "experienced"), ("dqn_memory", "ring"), ("dqn_chain_store", "once")):
-            if s[k] != neutral:
-                raise ValueError(f"{k} = {s[k]!r} needs dqn_input = 'cell' (got {s['dqn_input']!r})")
         from ._dqn import DQNAgent
         return DQNAgent(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
                         s["learning_rate"], hidden=hidden, encoding=s["dqn_input"], fourier=int(s["dqn_fourier"]),
@@ -381,6 +401,12 @@ class _FreeFlags:
                 flags[int(ids[i])] = bool(ok[j])
         return any(flags[k] for k in ids.tolist())
 
+
+#: The network of the learning configuration: DQSMODE's defaults of the settings DQN_LITERAL changes
+#: (chosen from the measurement in studies/study_rl.md: the tried actions are those the replay memory
+#: holds, the population's chains are stored again when the memory may have overwritten them, and the
+#: memory and batch are the paper's n_m and n_b).
+DQN_LEARNING = {k: DQSMODE.defaults[k] for k in DQN_LITERAL}
 
 register_variant("QSMODE-literal", QSMODE, studies=("rl",),
                  reference=QSMODE.reference + "; the RL part as the text reads (docs/qsmode.md)", **RL_LITERAL)

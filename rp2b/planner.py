@@ -120,6 +120,13 @@ class Planner:
         self.settings: dict[str, Any] = resolved
         self.iterations = 0
         self.info: dict[str, Any] = {}
+        self.check()
+
+    def check(self) -> None:
+        """Refuse a combination of settings that cannot run (raise :class:`SettingsError` naming the
+        setting). Called when the planner is built, so a config with a bad combination fails before
+        any job starts (the pipeline builds every configured planner). Each value alone is checked
+        against ``defaults`` and ``choices`` before."""
 
     def solve(self, problem: Problem, rng: np.random.Generator) -> PolylinePlan | None:  # pragma: no cover
         raise NotImplementedError

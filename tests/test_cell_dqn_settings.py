@@ -173,14 +173,17 @@ def test_embedding_start_is_scaled_from_the_same_draws():
 
 
 def test_bad_settings_are_refused():
-    w = _world("M3")
-    for kw, name in (({"baseline": "potential"}, "dqn_baseline"), ({"untried": "zero"}, "dqn_untried"),
-                     ({"known": "all"}, "dqn_known"), ({"memory_kind": "heap"}, "dqn_memory"),
-                     ({"embed_std": 0.0}, "dqn_embed_std")):
-        with pytest.raises(ValueError, match=name):
-            _agent(w, **kw)
-    r = run("DQSMODE", "M1", 1, budget_scale=0.01, settings={"dqn_input": "xy", "dqn_baseline": "distance"})
-    assert r.status == "failed" and "dqn_baseline" in r.error and "cell" in r.error
+    """The allowed values have one source, DQSMODE's choices and check(): refused when it is built."""
+    from rp2b.planner import SettingsError
+    for kw, name in (({"dqn_baseline": "potential"}, "dqn_baseline"), ({"dqn_untried": "zero"}, "dqn_untried"),
+                     ({"dqn_known": "all"}, "dqn_known"), ({"dqn_memory": "heap"}, "dqn_memory"),
+                     ({"dqn_embed_std": 0.0}, "dqn_embed_std"), ({"dqn_input": "pixels"}, "dqn_input")):
+        with pytest.raises(SettingsError, match=name):
+            run("DQSMODE", "M1", 1, budget_scale=0.01, settings=kw)
+    with pytest.raises(SettingsError, match=r"'dqn_baseline' = 'distance' applies to the cell network only"):
+        run("DQSMODE", "M1", 1, budget_scale=0.01,
+            settings={"dqn_input": "xy", "dqn_known": "experienced", "dqn_chain_store": "once",
+                      "dqn_baseline": "distance"})
 
 
 def test_warm_start_checks_the_baseline_and_rebuilds_the_held_counts(tmp_path):
@@ -252,3 +255,26 @@ def test_first_learning_configuration_is_the_earlier_default_bit_for_bit():
         for k in ("settings", "settings_digest", "versions", "planner"):
             d.pop(k, None)
         assert d == case["record"], case["map"]
+
+
+def test_a_bad_combination_fails_when_the_planner_is_built_and_before_any_job():
+    """DQSMODE checks its settings together when it is built (Planner.check): a setting of the cell
+    network with the xy network, or a bad hidden-layer list, is refused naming the setting, so an
+    experiment that configures one stops before any job starts."""
+    import yaml
+    from pathlib import Path
+
+    from rp2b.pipeline import ConfigError, resolve
+    from rp2b.planner import SettingsError
+    from rp2b.registry import get_planner
+    dq = get_planner("DQSMODE")
+    with pytest.raises(SettingsError, match=r"'dqn_known' = 'replay' applies to the cell network only"):
+        dq(dqn_input="xy")
+    with pytest.raises(SettingsError, match="dqn_hidden"):
+        dq(dqn_hidden=[16])
+    dq(dqn_input="xy", **dq.CELL_ONLY)                      # the xy network with the neutral values: fine
+    get_planner("DQSMODE-literal")()                          # and the literal reading is one such
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "smoke.yaml").read_text())
+    cfg["planner_settings"] = {"DQSMODE": {"dqn_input": "xy"}}
+    with pytest.raises(ConfigError, match=r"planner_settings\.DQSMODE.*dqn_known"):
+        resolve(cfg)
