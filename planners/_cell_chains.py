@@ -26,7 +26,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from rp2b.kernels import segment_hits_circle, segment_hits_rect, batch_spline_samples, path_length
+from rp2b.grid import bresenham_moves, bresenham_start
+from rp2b.kernels import batch_spline_samples, path_length, segment_hits_circle, segment_hits_rect
 
 from rp2b.spline import as_population
 
@@ -111,17 +112,10 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
         j = 0
         while j < last[p] and not hit:
             tx, ty = px[p, j + 1], py[p, j + 1]
-            dx = abs(tx - cx)
-            dy = -abs(ty - cy)
-            sx = 1 if cx < tx else -1
-            sy = 1 if cy < ty else -1
-            err = dx + dy
+            dx, dy, sx, sy, err = bresenham_start(cx, cy, tx, ty)
             while (cx != tx or cy != ty) and not hit:
-                e2 = 2 * err
-                mx = e2 >= dy
-                my = e2 <= dx
-                if mx and my and four:
-                    err += dy
+                mx, my, err = bresenham_moves(err, dx, dy)
+                if mx and my and four:       # 4-connected: the diagonal step's x step, then its y step
                     cx += sx
                     buf[n, 0] = cx
                     buf[n, 1] = cy
@@ -129,14 +123,11 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
                     if cx == gx and cy == gy:
                         hit = True
                         break
-                    err += dx
                     cy += sy
                 else:
                     if mx:
-                        err += dy
                         cx += sx
                     if my:
-                        err += dx
                         cy += sy
                 buf[n, 0] = cx
                 buf[n, 1] = cy

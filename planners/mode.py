@@ -6,8 +6,8 @@ evolution algorithm for solving unconstrained problems", IEEE CEC 2020
 Intelligence Review 58:142 (2025), Section 5 and Algorithm 4. The exact
 rules (population reduction, archive, F/CR memory, the three operators,
 bound handling, binomial/exponential crossover, operator probabilities,
-SQP local search) follow ``spec/qsmode.md``; docs/qsmode.md lists every
-choice that spec leaves open.
+SQP local search) are those of the paper and of the authors' public code;
+docs/qsmode.md gives each and every choice they leave open.
 
 Everything population-wide works on the whole population at once, in the
 compiled kernels of :mod:`planners.mode_kernels`: the random draws over the
@@ -87,7 +87,7 @@ class MODE(Planner):
     reference = ("Reda et al. 2025, Artif. Intell. Rev. 58:142 (MODE core, Sect. 5); "
                  "Sallam et al. 2020, IEEE CEC (IMODE)")
     kind = "waypoint"
-    #: The MODE core's numbers (spec qsmode.md, values of the public QSMODE code / IMODE).
+    #: The MODE core's numbers (docs/qsmode.md: values of the public QSMODE code / IMODE).
     defaults = {
         "n_init_factor": 12,        # N_init = 12 * nd (nd = waypoints; = dim for plain problems)
         "n_min": 6,                 # N_min, linear reduction in FEs

@@ -287,6 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--results", help="the experiment's results folder, for the runs already done "
                                       "(default results/<experiment>)")
     sp.add_argument("--startup", type=float, default=0.9, help="CPU seconds per job process (default 0.9)")
+    sp.add_argument("--measure-startup", action="store_true",
+                    help="measure the CPU seconds of a job process's start-up here and use them")
     sp.add_argument("--write-times", metavar="OUT", help="write a per-run time table instead")
     sp.add_argument("--from", dest="source", metavar="RUNS.parquet", help="with --write-times: the runs")
     sp.add_argument("--note", help="with --write-times: the machine or circumstances, for the header")

@@ -28,13 +28,41 @@ import pandas as pd
 from .pipeline import VARIANT_STUDIES, Experiment, Job
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
-           "runs_done"]
+           "runs_done", "measure_startup"]
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
 #: CPU seconds of one job process's start-up (imports, registry, compiled kernels from numba's
-#: cache), measured with scripts/measure_startup.py.
+#: cache), measured with ``python -m rp2b estimate --measure-startup`` (:func:`measure_startup`).
 STARTUP_S = 0.9
+
+
+def _child_cpu(cmd: list[str]) -> float:
+    import os
+    import resource
+    import subprocess
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   env={**os.environ, "OMP_NUM_THREADS": "1"})
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def measure_startup(repeat: int = 3) -> float:
+    """CPU seconds of a ``python -m rp2b run-job`` process that does almost no work (one DE run
+    with a budget of one evaluation): the imports, the registry and the compiled kernels loaded
+    from numba's cache. The median of ``repeat`` processes, after one that warms the cache."""
+    import os
+    import sys
+    import tempfile
+
+    def cmd(d: str) -> list[str]:
+        return [sys.executable, "-m", "rp2b", "run-job", "--planner", "DE", "--map", "M1", "--runs", "0",
+                "--budget-scale", "1e-4", "--run-dir", d, "--out", os.path.join(d, "job.json")]
+    with tempfile.TemporaryDirectory() as d:
+        _child_cpu(cmd(os.path.join(d, "warm")))
+        starts = sorted(_child_cpu(cmd(os.path.join(d, f"s{i}"))) for i in range(max(1, int(repeat))))
+    return starts[len(starts) // 2]
 
 
 @dataclass
@@ -170,6 +198,9 @@ def main(args) -> int:
     import yaml
 
     from .pipeline import ConfigError, resolve
+    if getattr(args, "measure_startup", False):
+        args.startup = measure_startup()
+        print(f"start-up CPU per job process: {args.startup:.2f} s (median of 3; the estimate below uses it)")
     if args.write_times:
         if not args.source:
             print("error: --write-times needs --from RUNS.parquet (a finished experiment's tidy table)")

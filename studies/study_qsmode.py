@@ -1,7 +1,7 @@
 """Short study: QSMODE, DQSMODE and MODE, full budget, 5 seeds, on M16, M22, M24, M49.
 
 Prints (and writes as Markdown with ``--out``) the median cost of each
-planner on each map beside the paper's reported medians (spec baselines.md,
+planner on each map beside the paper's reported medians (report/data/paper_medians.csv,
 "Paper figures to compare with"), plus success rate, median wall time and
 the RL counters. Seeds are ``derive_seed(base_seed, planner, map, run)``.
 Runs are appended to a JSON-lines file as they finish (``--runs``), so an
@@ -23,7 +23,7 @@ from rp2b.runner import derive_seed, run
 
 PLANNERS = ("QSMODE", "DQSMODE", "MODE")
 MAPS = ("M16", "M22", "M24", "M49")
-#: Medians over 30 runs reported in the paper's text (spec baselines.md).
+#: Medians over 30 runs reported in the paper's text (report/data/paper_medians.csv).
 PAPER = {("QSMODE", "M16"): 21.1119, ("DQSMODE", "M16"): 21.2073,
          ("QSMODE", "M22"): 9.2716, ("DQSMODE", "M22"): 9.2734,
          ("QSMODE", "M24"): 6.0994, ("DQSMODE", "M24"): 5.6842,

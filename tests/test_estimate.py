@@ -94,3 +94,9 @@ def test_the_command_prints_jobs_and_time(tmp_path):
                         "--cores", "2", "--results", str(tmp_path / "none")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "2 jobs, 4 runs" in r.stdout and "wall on 2 cores" in r.stdout and "a test table" in r.stdout
+
+
+def test_start_up_is_measured_on_a_job_process_that_does_almost_nothing():
+    from rp2b.estimate import measure_startup
+    s = measure_startup(repeat=1)
+    assert 0.05 < s < 60          # an interpreter, the imports and the cached kernels: seconds, not minutes

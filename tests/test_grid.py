@@ -3,8 +3,9 @@ import numpy as np
 import pytest
 
 from rp2b.cost import CostModel
-from rp2b.grid import (GridCostModel, OccupancyGrid, RosMapError, bresenham, grid_polyline_cost, rasterize,
-                       read_pgm, read_ros_map, round_half_away, write_pgm, write_ros_map)
+from rp2b.grid import OccupancyGrid, bresenham, rasterize, round_half_away
+from rp2b.grid_cost import GridCostModel, grid_polyline_cost
+from rp2b.rosmap import RosMapError, read_pgm, read_ros_map, write_pgm, write_ros_map
 from rp2b.maps import Bounds, Circle, Map, Rectangle, builtin_maps, get_map
 
 

@@ -2,7 +2,7 @@
 
 Sallam, Elsayed, Chakrabortty & Ryan, "Multi-operator differential evolution
 with reinforcement learning" (IMODEII), 2022; settings of the paper's
-Table 1 (spec baselines.md): N_init = 10 * nd, N_min = 4,
+Table 1 (docs/qsmode.md): N_init = 10 * nd, N_min = 4,
 CR_init = F_init = 0.2, archive rate A = 1.4, memory H = 18 * nd,
 P_ls = 0.1; RL gamma = 0.85, alpha = 0.25.
 
