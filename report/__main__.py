@@ -4,6 +4,7 @@
     python -m report figures RUNS.parquet STATS_DIR [--suites SUITES.json] --out FIG_DIR [--maps M1,M2]
     python -m report html RUNS.parquet STATS_DIR TABLES_DIR FIG_DIR --out REPORT.html [--link]
     python -m report paper-run RUNS.parquet --out docs/paper_run [--paper-like V.parquet ...]
+    python -m report fidelity {run,collect,compare,rank,bootstrap} ...   (docs/fidelity.md)
 """
 from __future__ import annotations
 
@@ -12,6 +13,10 @@ import sys
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["fidelity"]:          # its own sub-commands (report/fidelity_readings.py)
+        from .fidelity_readings import main as fidelity_main
+        return fidelity_main(argv[1:])
     ap = argparse.ArgumentParser(prog="python -m report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -31,6 +36,7 @@ def main(argv=None) -> int:
     h.add_argument("fig_dir")
     h.add_argument("--out", required=True)
     h.add_argument("--link", action="store_true", help="reference the PNGs by relative path instead of embedding")
+    sub.add_parser("fidelity", help="rank differences from the paper, one setting at a time (docs/fidelity.md)")
     pr = sub.add_parser("paper-run", help="the paper experiment's tables beside the paper's (docs/paper_run/)")
     from .paper_run import add_arguments as paper_run_arguments
     paper_run_arguments(pr)

@@ -5,7 +5,7 @@ and SNE-SR ranks, ours and the paper's, and the one-line explanation of a
 difference of :data:`EXPLAINED_SHIFT` places or more from
 ``report/data/fidelity_explanations.csv`` (the summaries of
 docs/fidelity.md, where each cause is tested). The Kendall's tau measured
-with the paper-like settings of docs/fidelity.md (``scripts/fidelity.py
+with the paper-like settings of docs/fidelity.md (``python -m report fidelity
 rank``) is read from ``report/data/fidelity_tau.csv``, which names the
 experiment it was measured on.
 """

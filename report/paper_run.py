@@ -166,5 +166,5 @@ def add_arguments(sp) -> None:
     sp.add_argument("runs", help="the experiment's tidy table (runs.parquet)")
     sp.add_argument("--out", required=True)
     sp.add_argument("--paper-like", nargs="*", default=[],
-                    help="tidy tables of the paper-like variants (scripts/fidelity.py run ... --config)")
+                    help="tidy tables of the paper-like variants (python -m report fidelity run ... --config)")
     sp.add_argument("--note", help="a sentence for the page's header (the commit, the machine)")

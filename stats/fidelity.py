@@ -18,9 +18,10 @@ options). The report compares every ranking with the paper's (Kendall's tau).
 """
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
-__all__ = ["COMBINATION", "substituted_rankings"]
+__all__ = ["COMBINATION", "substituted_rankings", "resampled_ranks"]
 
 #: The setting label of every reading of the combination put in together.
 COMBINATION = "paper-like"
@@ -63,3 +64,37 @@ def substituted_rankings(main: pd.DataFrame, runs: pd.DataFrame, algorithms: lis
     cols = ["setting", "reading", "replaced", "algorithm", "friedman_mean_rank", "friedman_rank", "sne_sr_score",
             "sne_sr_rank"]
     return pd.concat(rows, ignore_index=True)[cols]
+
+
+def resampled_ranks(runs: pd.DataFrame, algorithms, options: dict, n_boot: int, seed: int) -> pd.DataFrame:
+    """Friedman and SNE-SR ranks of the suite on ``n_boot`` resamples of the runs: in every
+    replicate each (algorithm, map) cell draws its runs with replacement from its own runs, and
+    the per-map median, mean and best are recomputed from the draw. Returns one row per
+    (replicate, algorithm) with its ``friedman_rank`` and ``sne_sr_rank``."""
+    from .nonparametric import friedman
+    from .ranking import sne_sr
+    from .tidy import map_order
+    d = runs[runs["planner"].isin(list(algorithms)) & np.isfinite(runs["cost"])]
+    maps = map_order(d["map"])
+    algos = list(algorithms)
+    n_runs = int(d.groupby(["map", "planner"])["run"].nunique().max())
+    C = np.full((len(maps), len(algos), n_runs), np.nan)
+    for (m, a), g in d.groupby(["map", "planner"]):
+        c = g.sort_values("run")["cost"].to_numpy(float)
+        C[maps.index(m), algos.index(a), :len(c)] = c
+    counts = np.sum(np.isfinite(C), axis=2)
+    if (counts == 0).any():
+        raise ValueError("an algorithm has no finished run on some map; resampling needs every cell")
+    ties = {"tie_tolerance": float(options["tie_tolerance"]), "tie_decimals": options["tie_decimals"]}
+    rng = np.random.default_rng(seed)
+    out = []
+    for b in range(n_boot):
+        pick = (rng.random(C.shape) * counts[:, :, None]).astype(np.int64)   # runs of each cell, with replacement
+        R = np.take_along_axis(C, pick, axis=2)
+        frame = lambda x: pd.DataFrame(x, index=maps, columns=algos)   # noqa: E731
+        fr = friedman(frame(np.median(R, axis=2)), tie_correction=options["tie_correction"], **ties)
+        sv = np.mean(R, axis=2) if options["sr_on"] == "mean" else np.median(R, axis=2)
+        sn = sne_sr(frame(np.min(R, axis=2)), frame(sv), sr_on=options["sr_on"], **ties)
+        out.append(pd.DataFrame({"replicate": b, "algorithm": algos, "friedman_rank": np.asarray(fr.rank),
+                                 "sne_sr_rank": sn.table["rank"].reindex(algos).to_numpy()}))
+    return pd.concat(out, ignore_index=True)

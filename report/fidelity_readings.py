@@ -1,4 +1,6 @@
-"""Rank differences from the paper, one setting at a time (docs/fidelity.md).
+"""Rank differences from the paper, one setting at a time (docs/fidelity.md): ``python -m report
+fidelity``. The experiments' fidelity study (config ``studies.fidelity``) runs the registered
+readings in the pipeline; these commands measure any setting, or any set of stored runs, by hand.
 
 ``run`` runs one planner with one set of settings on the maps and seeds of a
 finished experiment (default: config/full.yaml, all 50 maps, 3 runs, the full
@@ -10,16 +12,16 @@ experiment's other algorithms and recomputes the metaheuristics suite
 planner's rank, the paper's and Kendall's tau, for each variant and for the
 experiment as run.
 
-    python scripts/fidelity.py run CMAES restart=false --label CMAES-no-restart
-    python scripts/fidelity.py rank [--out docs/fidelity_variants.csv]
-    python scripts/fidelity.py rank --variants CMAES-no-restart,HHO-no-decay
-    python scripts/fidelity.py rank --base-records results/full/runs/main --common-maps
+    python -m report fidelity run CMAES restart=false --label CMAES-no-restart
+    python -m report fidelity rank [--out docs/fidelity_variants.csv]
+    python -m report fidelity rank --variants CMAES-no-restart,HHO-no-decay
+    python -m report fidelity rank --base-records results/full/runs/main --common-maps
 
 ``--combine A,B`` (with ``rank``) puts several variants in at once (the
 paper-like settings of every algorithm together). ``bootstrap`` redraws
 each map's runs with replacement and reports how far the ranks move.
 
-    python scripts/fidelity.py bootstrap -n 500
+    python -m report fidelity bootstrap -n 500
 """
 from __future__ import annotations
 
@@ -33,13 +35,13 @@ import numpy as np
 import pandas as pd
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from rp2b.aggregate import finished_records, records_to_frame
+from rp2b.batch import parse_runs, run_job
+from rp2b.maps import get_map, map_ids
+from stats.fidelity import resampled_ranks
 
-from rp2b.aggregate import finished_records, records_to_frame  # noqa: E402
-from rp2b.batch import parse_runs, run_job  # noqa: E402
-from rp2b.maps import get_map, map_ids  # noqa: E402
-
+#: Where ``run`` stores a variant's runs (relative to the working directory, the repository's root).
+ROOT = Path(".")
 STORE = ROOT / "results/fidelity"
 
 
@@ -189,7 +191,7 @@ def cmd_rank(args) -> int:
     for n in names:
         p = STORE / f"{n}.parquet"
         if not p.exists():
-            raise SystemExit(f"error: {p}: no such variant (run `scripts/fidelity.py run` first)")
+            raise SystemExit(f"error: {p}: no such variant (run `python -m report fidelity run` first)")
         stored[n] = pd.read_parquet(p)
     groups = [("as run", [])] + [(n, [n]) for n in names]
     if args.combine:
@@ -243,40 +245,6 @@ def cmd_rank(args) -> int:
     return 0
 
 
-def resampled_ranks(runs: pd.DataFrame, algorithms, options: dict, n_boot: int, seed: int) -> pd.DataFrame:
-    """Friedman and SNE-SR ranks of the suite on ``n_boot`` resamples of the runs: in every
-    replicate each (algorithm, map) cell draws its runs with replacement from its own runs, and
-    the per-map median, mean and best are recomputed from the draw. Returns one row per
-    (replicate, algorithm) with its ``friedman_rank`` and ``sne_sr_rank``."""
-    from stats.nonparametric import friedman
-    from stats.ranking import sne_sr
-    from stats.tidy import map_order
-    d = runs[runs["planner"].isin(list(algorithms)) & np.isfinite(runs["cost"])]
-    maps = map_order(d["map"])
-    algos = list(algorithms)
-    n_runs = int(d.groupby(["map", "planner"])["run"].nunique().max())
-    C = np.full((len(maps), len(algos), n_runs), np.nan)
-    for (m, a), g in d.groupby(["map", "planner"]):
-        c = g.sort_values("run")["cost"].to_numpy(float)
-        C[maps.index(m), algos.index(a), :len(c)] = c
-    counts = np.sum(np.isfinite(C), axis=2)
-    if (counts == 0).any():
-        raise SystemExit("error: an algorithm has no finished run on some map; resampling needs every cell")
-    ties = {"tie_tolerance": float(options["tie_tolerance"]), "tie_decimals": options["tie_decimals"]}
-    rng = np.random.default_rng(seed)
-    out = []
-    for b in range(n_boot):
-        pick = (rng.random(C.shape) * counts[:, :, None]).astype(np.int64)   # runs of each cell, with replacement
-        R = np.take_along_axis(C, pick, axis=2)
-        frame = lambda x: pd.DataFrame(x, index=maps, columns=algos)   # noqa: E731
-        fr = friedman(frame(np.median(R, axis=2)), tie_correction=options["tie_correction"], **ties)
-        sv = np.mean(R, axis=2) if options["sr_on"] == "mean" else np.median(R, axis=2)
-        sn = sne_sr(frame(np.min(R, axis=2)), frame(sv), sr_on=options["sr_on"], **ties)
-        out.append(pd.DataFrame({"replicate": b, "algorithm": algos, "friedman_rank": np.asarray(fr.rank),
-                                 "sne_sr_rank": sn.table["rank"].reindex(algos).to_numpy()}))
-    return pd.concat(out, ignore_index=True)
-
-
 def cmd_bootstrap(args) -> int:
     """How far the ranks move when each map's runs are drawn again (with replacement): per
     algorithm, the rank as run, the 5-95 % range of the resampled ranks and the share of
@@ -313,8 +281,9 @@ def cmd_bootstrap(args) -> int:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--config", default=str(ROOT / "config/full.yaml"), help="the experiment (default: full)")
+    ap = argparse.ArgumentParser(prog="python -m report fidelity", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default="config/full.yaml", help="the experiment (default: config/full.yaml)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run one planner variant on the experiment's maps and seeds")
     r.add_argument("planner")
