@@ -31,7 +31,7 @@ from rp2b.kernels import batch_spline_samples, path_length, segment_hits_circle,
 
 from rp2b.spline import as_population
 
-from .qlearning import _cell
+from .gridworld import cell_index as _cell
 
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
@@ -483,7 +483,7 @@ def gather_rows(pool, start, count):  # pragma: no cover - compiled
 def q_updates_pool(Q, pool, start, count, alpha, gamma):  # pragma: no cover - compiled
     """Eq. (19) applied in order to the packed transition rows pool[start[i]:start[i] + count[i]]
     (sx, sy, a, s2x, s2y, done, r, G), i in order, read in place: the arithmetic of
-    :func:`planners.qlearning.q_updates`."""
+    :func:`planners.qtable.q_updates`."""
     na = Q.shape[2]
     n = 0
     for i in range(start.size):

@@ -34,7 +34,7 @@ import math
 import numba
 import numpy as np
 
-from .qlearning import dense_skip, greedy_rollout_net, relu
+from .rollout import dense_skip, greedy_rollout_net, relu
 
 __all__ = ["CellDQN", "train_kernel", "forward_cells"]
 
@@ -46,7 +46,7 @@ _ZERO2, _ONE2 = np.zeros(2), np.ones(2)   # the (unused) input scaling of the ce
 @numba.njit(cache=True, inline="always")
 def _forward(E, b1, W2T, b2, W3T, b3, row, h1, h2, q):  # pragma: no cover - compiled
     """One cell's forward pass; ``W2T``, ``W3T`` are the transposed (input-major) weights
-    (:func:`planners.qlearning.dense_skip`)."""
+    (:func:`planners.rollout.dense_skip`)."""
     for j in range(b1.size):
         v = E[row, j] + b1[j]
         h1[j] = v if v > 0.0 else 0.0
@@ -123,7 +123,7 @@ def _distinct(rows):  # pragma: no cover - compiled
 @numba.njit(cache=True)
 def _dense_rows(WT, b, X, out):  # pragma: no cover - compiled
     """out[u] = b + W X[u] for every row u, W given as its transpose WT: each output adds its
-    nonzero inputs in index order, as :func:`planners.qlearning.dense_skip` does row by row (the
+    nonzero inputs in index order, as :func:`planners.rollout.dense_skip` does row by row (the
     same bits); the loop over the rows is inside the one over the inputs, so the updates of one
     row's sums are interleaved with the other rows' instead of waiting on each other."""
     for u in range(X.shape[0]):

@@ -22,7 +22,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from .qlearning import GridWorld
+from .gridworld import GridWorld
 
 __all__ = ["QNetwork", "ReplayMemory", "DQNAgent", "hidden_sizes"]
 
@@ -262,7 +262,7 @@ class DQNAgent:
 
         ``blocked`` replaces the occupancy grid as the cells a move may not enter; ``fresh``
         never re-enters a visited cell (see :meth:`GridWorld.rollout_waypoints`)."""
-        from .qlearning import greedy_rollout_net
+        from .rollout import greedy_rollout_net
         w = self.world
         lin = [m for m in self.main.net if isinstance(m, nn.Linear)]
         P = [t for l in lin for t in (l.weight.detach().numpy(), l.bias.detach().numpy())]  # float32 views

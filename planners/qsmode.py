@@ -27,7 +27,8 @@ from rp2b.registry import register, register_variant
 
 from ._cell_chains import ChainCache, RewardTable, polyline_lengths
 from .mode import MODE
-from .qlearning import GridWorld, QTable, gather_cached, scatter_rows, valid_transitions
+from .gridworld import GridWorld, gather_cached, scatter_rows, valid_transitions
+from .qtable import QTable
 
 __all__ = ["QSMODE", "DQSMODE", "RL_LITERAL", "RL_LEARNING", "RL_SETTINGS", "DQN_LITERAL", "DQN_LEARNING",
            "DQN_FIRST_LEARNING"]

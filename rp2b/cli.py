@@ -199,13 +199,9 @@ def cmd_estimate(args) -> int:
     return estimate_main(args)
 
 
-BENCH_SUITES = {
-    "cost": "rp2b.bench",
-    "evaluate": "rp2b.bench_evaluate",
-    "rl": "planners.benchmark",
-    "metaheuristics": "baselines.metaheuristics.benchmark",
-    "classical": "baselines.classical.benchmark",
-}
+#: The speed benchmarks: the ``benchmarks`` package, one module per suite (loaded by name, as the
+#: registry loads the planner packages).
+BENCH_SUITES = {s: f"benchmarks.{s}" for s in ("cost", "evaluate", "rl", "metaheuristics", "classical")}
 
 
 def cmd_bench(args, rest) -> int:

@@ -127,7 +127,7 @@ def load_all(extra: Iterable[str] = ()) -> dict[str, type[Planner]]:
                 continue
             raise
         for info in pkgutil.iter_modules(pkg.__path__):
-            if info.name.startswith("_") or info.name == "benchmark":
+            if info.name.startswith("_"):
                 continue
             name = f"{pkg_name}.{info.name}"
             try:

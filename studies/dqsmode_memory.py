@@ -27,7 +27,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import planners.qsmode as qs  # noqa: E402
-from planners.qlearning import greedy_rollout_fresh  # noqa: E402
+from planners.rollout import greedy_rollout_fresh  # noqa: E402
 from rp2b.planner import parse_setting  # noqa: E402
 from rp2b.runner import run  # noqa: E402
 

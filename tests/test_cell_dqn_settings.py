@@ -8,7 +8,8 @@ from rp2b.maps import get_map
 from rp2b.runner import run
 
 from planners._cell_dqn import CellDQN, distance_baseline, forward_cells, train_kernel
-from planners.qlearning import GridWorld, greedy_rollout_fresh
+from planners.gridworld import GridWorld
+from planners.rollout import greedy_rollout_fresh
 
 NA = 8
 

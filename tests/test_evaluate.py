@@ -366,7 +366,7 @@ def test_the_rl_benchmark_takes_the_median_of_repeated_runs(tmp_path, capsys):
     """``bench --suite rl --repeat K``: every planner runs K times per map, its row is its median
     run (the lower of an even count) and the ratios are against MODE's median on the same map."""
     import json
-    from planners.benchmark import main as bench_main
+    from benchmarks.rl import main as bench_main
     out = tmp_path / "rl.json"
     assert bench_main(["--maps", "M1", "M2", "--budget-scale", "0.004", "--repeat", "2",
                        "--json", str(out)]) == 0

@@ -5,7 +5,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The product packages, core first.
-PACKAGES = ["rp2b", "planners", "baselines", "stats", "report"]
+PACKAGES = ["rp2b", "planners", "baselines", "stats", "report", "benchmarks"]
 
 
 def _imports():

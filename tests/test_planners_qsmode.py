@@ -11,7 +11,8 @@ from rp2b.registry import get_planner, planner_names
 from rp2b.runner import run
 
 from planners._dqn import DQNAgent
-from planners.qlearning import GridWorld, QTable
+from planners.gridworld import GridWorld
+from planners.qtable import QTable
 
 
 def test_registered_names_and_settings():

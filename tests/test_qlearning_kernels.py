@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planners.qlearning import GridWorld, valid_transitions
+from planners.gridworld import GridWorld, valid_transitions
 from rp2b.maps import get_map
 from rp2b.problem import Problem
 

@@ -14,7 +14,9 @@ from rp2b.registry import get_planner
 from rp2b.runner import run
 
 from planners._cell_chains import RewardTable, action_index, path_chains
-from planners.qlearning import GridWorld, QTable, greedy_rollout_fresh
+from planners.gridworld import GridWorld
+from planners.qtable import QTable
+from planners.rollout import greedy_rollout_fresh
 from planners.qsmode import DQN_LEARNING, DQN_LITERAL, RL_LEARNING, RL_LITERAL
 
 DATA = Path(__file__).parent / "data" / "rl_literal_records.json"
@@ -282,7 +284,7 @@ def test_learning_dqsmode_rollout_reaches_the_goal(map_id):
 
 
 def test_compiled_resampling_equals_numpy():
-    from planners.qlearning import resample_cells
+    from planners.gridworld import resample_cells
     m = get_map("M22")
     w = GridWorld(m, 0.15, 8, 1000.0, -200.0, -1000.0)
     rng = np.random.default_rng(1)

@@ -24,7 +24,7 @@ N evaluations). It prints, per algorithm,
   of the two planners' whole-run wall times and their microseconds per
   evaluation.
 
-Run: ``python -m baselines.metaheuristics.benchmark [--map M50] [--fes N]
+Run: ``python -m benchmarks metaheuristics [--map M50] [--fes N]
 [--planners GA,DE] [--repeat 3]``, or ``python -m rp2b bench --suite
 metaheuristics``. Timings on a shared machine are noisy; the best of
 ``--repeat`` runs is reported.
@@ -117,7 +117,7 @@ def cma_floor(map_id: str = "M50", iters: int = 400, seed: int = 0) -> tuple[flo
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m baselines.metaheuristics.benchmark",
+    ap = argparse.ArgumentParser(prog="python -m benchmarks metaheuristics",
                                  description="own work vs scoring time of each metaheuristic")
     ap.add_argument("--map", default="M50")
     ap.add_argument("--fes", type=int, default=None,

@@ -1,4 +1,4 @@
-"""The Q-learning part of QSMODE (Reda et al. 2025, Sections 5.3.1-5.3.7).
+"""The grid world of QSMODE's Q-learning (Reda et al. 2025, Sections 5.3.1-5.3.7).
 
 States are the cells of the occupancy grid ``rp2b.grid.rasterize(map, res)``
 (134 x 134 for [-10, 10]^2 at 0.15), cell of a point = round((p - origin)/res).
@@ -12,11 +12,11 @@ the two-point path between the cell centres (a reward query through
 cell; ``refused_reward`` for leaving the grid or entering an occupied cell
 (the move is refused, s' = s); clipped below at ``reward_floor``.
 
-:class:`GridWorld` holds the grid and the transition rules,
-:class:`QTable` the Q-learning rule (Eq. 19). The sequential parts (the Q
-updates along a rollout, which depend on each other, and the greedy rollout
-of Algorithm 3) are numba-compiled loops; the reward queries of a whole RL
-phase are one ``segment_costs`` call.
+:class:`GridWorld` holds the grid and the transition rules: Mode 1's random
+walks, Mode 2's transitions between a candidate's waypoints (packed rows, the
+compiled kernels below) and their rewards, and the resampling of a rollout's
+cells to nd waypoints. The Q-learning rule is :mod:`planners.qtable`, the
+greedy rollout (Algorithm 3) :mod:`planners.rollout`.
 """
 from __future__ import annotations
 
@@ -26,8 +26,10 @@ import numpy as np
 from rp2b.grid import rasterize, round_half_away_scalar
 from rp2b.maps import Map
 
-__all__ = ["GridWorld", "QTable", "q_updates", "step", "greedy_rollout", "greedy_rollout_fresh", "greedy_rollout_net", "encode_point", "action_steps", "resample_cells",
-           "path_pairs", "fill_rewards", "gather_cached", "scatter_rows", "valid_transitions"]
+from .rollout import AT_GOAL, greedy_rollout, greedy_rollout_fresh, step
+
+__all__ = ["GridWorld", "action_steps", "random_walk", "cell_index", "resample_cells", "path_pairs",
+           "fill_rewards", "gather_cached", "scatter_rows", "valid_transitions", "T_COLS"]
 
 
 def action_steps(n_actions: int) -> tuple[np.ndarray, np.ndarray]:
@@ -37,254 +39,6 @@ def action_steps(n_actions: int) -> tuple[np.ndarray, np.ndarray]:
     if np.any(np.all(steps == 0, axis=1)):
         raise ValueError(f"n_actions={n_actions}: some action rounds to a zero cell step")
     return theta, steps
-
-
-@numba.njit(cache=True)
-def q_updates(Q, s, a, r, s2, done, alpha, gamma):  # pragma: no cover - compiled
-    """Eq. (19) applied sequentially to the transitions (s, a, r, s2, done).
-
-    Q has shape (ny, nx, n_a); s, s2 are (n, 2) cells (ix, iy). A terminal
-    transition (goal reached) has no bootstrap term.
-    """
-    na = Q.shape[2]
-    for t in range(s.shape[0]):
-        ix, iy = s[t, 0], s[t, 1]
-        jx, jy = s2[t, 0], s2[t, 1]
-        fut = 0.0
-        if not done[t]:
-            fut = Q[jy, jx, 0]
-            for b in range(1, na):
-                if Q[jy, jx, b] > fut:
-                    fut = Q[jy, jx, b]
-        q = Q[iy, ix, a[t]]
-        Q[iy, ix, a[t]] = q + alpha * (r[t] + gamma * fut - q)
-
-
-#: outcome of one cell step (:func:`step`)
-MOVED, REFUSED, AT_GOAL = 0, 1, 2
-
-
-@numba.njit(cache=True)
-def step(cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
-    """One step of action ``a`` from cell (cx, cy): the new cell and the outcome.
-
-    Reaching the goal cell is AT_GOAL; leaving the grid or entering an
-    occupied cell is REFUSED and leaves the cell unchanged; anything else is
-    MOVED.
-    """
-    ny, nx = occ.shape
-    jx = cx + steps[a, 0]
-    jy = cy + steps[a, 1]
-    if jx == goal[0] and jy == goal[1]:
-        return jx, jy, AT_GOAL
-    if jx < 0 or jx >= nx or jy < 0 or jy >= ny or occ[jy, jx]:
-        return cx, cy, REFUSED
-    return jx, jy, MOVED
-
-
-@numba.njit(cache=True)
-def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover - compiled
-    """Algorithm 3: argmax-Q moves from ``start`` for at most ``max_steps`` steps.
-
-    A refused move (off the grid or into an occupied cell) leaves the state
-    unchanged. Returns (cells visited after the start, excluding the goal;
-    count; reached goal).
-    """
-    na = Q.shape[2]
-    out = np.empty((max_steps, 2), np.int64)
-    cx, cy = start[0], start[1]
-    n = 0
-    for _ in range(max_steps):
-        best = 0
-        bv = Q[cy, cx, 0]
-        for b in range(1, na):
-            if Q[cy, cx, b] > bv:
-                bv = Q[cy, cx, b]
-                best = b
-        cx, cy, outcome = step(cx, cy, best, steps, goal, occ)
-        if outcome == AT_GOAL:
-            return out, n, True
-        if outcome == REFUSED:
-            continue
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
-    return out, n, False
-
-
-@numba.njit(cache=True)
-def _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp):  # pragma: no cover - compiled
-    """The best-valued action from (cx, cy) whose cell is on the grid, not blocked and not seen
-    in this rollout (``seen[iy, ix] == stamp``); -1 when there is none. Ties go to the lowest index."""
-    ny, nx = blocked.shape
-    na = q.shape[0]
-    best = -1
-    bv = 0.0
-    for b in range(na):
-        jx = cx + steps[b, 0]
-        jy = cy + steps[b, 1]
-        if jx < 0 or jx >= nx or jy < 0 or jy >= ny:
-            continue
-        if not (jx == goal[0] and jy == goal[1]):
-            if blocked[jy, jx] or seen[jy, jx] == stamp:
-                continue
-        if best < 0 or q[b] > bv:
-            best = b
-            bv = q[b]
-    return best
-
-
-@numba.njit(cache=True)
-def greedy_rollout_fresh(Q, blocked, start, goal, steps, max_steps, seen, stamp):  # pragma: no cover
-    """Algorithm 3 without re-entering a visited cell: at every step the best-valued action
-    whose cell is free and new; the rollout fails when no such action is left (or after
-    ``max_steps`` steps). ``seen`` (ny, nx) int64 is scratch marked with ``stamp``, which the
-    caller makes new for every rollout. Same return contract as :func:`greedy_rollout`."""
-    out = np.empty((max_steps, 2), np.int64)
-    cx, cy = start[0], start[1]
-    seen[cy, cx] = stamp
-    n = 0
-    for _ in range(max_steps):
-        b = _fresh_action(Q[cy, cx], cx, cy, steps, goal, blocked, seen, stamp)
-        if b < 0:
-            return out, n, False
-        cx += steps[b, 0]
-        cy += steps[b, 1]
-        if cx == goal[0] and cy == goal[1]:
-            return out, n, True
-        seen[cy, cx] = stamp
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
-    return out, n, False
-
-
-@numba.njit(cache=True)
-def encode_point(x0, x1, n_freq, out):  # pragma: no cover - compiled
-    """Network input of a point scaled to [-1, 1]^2: (x0, x1) followed, for k = 1..n_freq, by
-    sin(pi k x0), cos(pi k x0), sin(pi k x1), cos(pi k x1) (the ``fourier`` encoding)."""
-    out[0] = x0
-    out[1] = x1
-    for k in range(1, n_freq + 1):
-        j = 2 + 4 * (k - 1)
-        out[j] = np.sin(np.pi * k * x0)
-        out[j + 1] = np.cos(np.pi * k * x0)
-        out[j + 2] = np.sin(np.pi * k * x1)
-        out[j + 3] = np.cos(np.pi * k * x1)
-
-
-@numba.njit(cache=True, inline="always")
-def dense_skip(WT, b, x, out):  # pragma: no cover - compiled
-    """out = b + W x for a dense layer given as its transpose WT (inputs x outputs): each output
-    adds its inputs in index order, the inner loop running over the outputs; inputs equal to 0
-    (inactive ReLU units) are skipped, since their +-0 terms leave every nonzero sum unchanged.
-    The same bits as the row-major dot products."""
-    for j in range(out.size):
-        out[j] = float(b[j])
-    for i in range(x.size):
-        xi = x[i]
-        if xi != 0.0:
-            for j in range(out.size):
-                out[j] += xi * WT[i, j]
-
-
-@numba.njit(cache=True, inline="always")
-def relu(v):  # pragma: no cover - compiled
-    """max(v, 0) in place (NaN and -0.0 become +0.0)."""
-    for j in range(v.size):
-        if not v[j] > 0.0:
-            v[j] = 0.0
-
-
-@numba.njit(cache=True)
-def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
-                       max_steps, n_freq, cell_input, fresh, seen, stamp, known, q_untried, base):  # pragma: no cover
-    """Algorithm 3 on a two-hidden-layer ReLU network, evaluated at the visited cells.
-
-    Input: with ``cell_input`` the cell itself (one-hot: the first layer is the row
-    ``W1[iy * nx + ix]`` of a per-cell table of shape (ny * nx, NH1)); otherwise the
-    cell centre scaled to [-1, 1] with ``n_freq`` Fourier frequencies
-    (:func:`encode_point`; 0 = the plain (x, y) input) and W1 of shape (NH1, inputs).
-    With ``fresh`` the rollout never re-enters a cell (:func:`greedy_rollout_fresh`);
-    otherwise a refused move keeps the state (:func:`greedy_rollout`). ``known`` (ny * nx, n_a),
-    if it has rows, marks the actions taken from each cell in training: the others are valued
-    ``q_untried`` (the pessimistic start) instead of the network's output. ``base`` (ny * nx, n_a),
-    if it has rows, is added to the outputs (the network's baseline). Same return contract.
-    """
-    na = W3.shape[0]
-    nx = blocked.shape[1]
-    use_known = known.shape[0] > 0
-    use_base = base.shape[0] > 0
-    nh1 = b1.shape[0]
-    nh2 = W2.shape[0]
-    W2T = np.ascontiguousarray(W2.T).astype(np.float64)   # exact: float32 -> float64
-    W3T = np.ascontiguousarray(W3.T).astype(np.float64)
-    out = np.empty((max_steps, 2), np.int64)
-    cx, cy = start[0], start[1]
-    inp = np.empty(2 + 4 * n_freq)
-    h1 = np.empty(nh1)
-    h2 = np.empty(nh2)
-    q = np.empty(na)
-    if fresh:
-        seen[cy, cx] = stamp
-    n = 0
-    for _ in range(max_steps):
-        row = cy * nx + cx
-        any_known = not use_known
-        if use_known:
-            for b in range(na):
-                if known[row, b]:
-                    any_known = True
-                    break
-        if not any_known:          # every action untried: all valued q_untried, no forward pass
-            for b in range(na):
-                q[b] = q_untried
-        else:
-            if cell_input:
-                for j in range(nh1):
-                    v = float(W1[row, j]) + float(b1[j])
-                    h1[j] = v if v > 0.0 else 0.0
-            else:
-                encode_point(2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0,
-                             2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0, n_freq, inp)
-                for j in range(nh1):
-                    v = float(b1[j])
-                    for i in range(W1.shape[1]):
-                        v += inp[i] * float(W1[j, i])
-                    h1[j] = v if v > 0.0 else 0.0
-            dense_skip(W2T, b2, h1, h2)
-            relu(h2)
-            dense_skip(W3T, b3, h2, q)
-            if use_base:
-                for b in range(na):
-                    q[b] += base[row, b]
-            if use_known:
-                for b in range(na):
-                    if not known[row, b]:
-                        q[b] = q_untried
-        if fresh:
-            b = _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp)
-            if b < 0:
-                return out, n, False
-            cx += steps[b, 0]
-            cy += steps[b, 1]
-            if cx == goal[0] and cy == goal[1]:
-                return out, n, True
-            seen[cy, cx] = stamp
-        else:
-            best = 0
-            for b in range(1, na):
-                if q[b] > q[best]:
-                    best = b
-            cx, cy, outcome = step(cx, cy, best, steps, goal, blocked)
-            if outcome == AT_GOAL:
-                return out, n, True
-            if outcome == REFUSED:
-                continue
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
-    return out, n, False
 
 
 @numba.njit(cache=True)
@@ -320,7 +74,7 @@ T_COLS = 8
 
 
 @numba.njit(cache=True)
-def _cell(p, o, res, n):  # pragma: no cover - compiled
+def cell_index(p, o, res, n):  # pragma: no cover - compiled
     """Cell index of coordinate p: MATLAB round((p - o) / res), clipped to [0, n - 1]."""
     c = int(round_half_away_scalar((p - o) / res))
     if c < 0:
@@ -353,8 +107,8 @@ def path_pairs(X, origin, res, nx, ny, start, goal, occ):  # pragma: no cover - 
         cx, cy = start[0], start[1]
         for k in range(K):
             if k < nd:
-                jx = _cell(X[p, 2 * k], origin[0], res, nx)
-                jy = _cell(X[p, 2 * k + 1], origin[1], res, ny)
+                jx = cell_index(X[p, 2 * k], origin[0], res, nx)
+                jy = cell_index(X[p, 2 * k + 1], origin[1], res, ny)
             else:
                 jx, jy = goal[0], goal[1]
             t = p * K + k
@@ -674,43 +428,3 @@ class GridWorld:
         if n == 1:
             return np.repeat(self.centers(out[:1]), nd, axis=0), n
         return resample_visits(out, n, self.origin, self.res, nd), n
-
-
-class QTable:
-    """The Q-table of QSMODE, shape (ny, nx, n_a), every entry initialised to ``q0`` (default 0)."""
-
-    def __init__(self, world: GridWorld, alpha: float, gamma: float, q0: float = 0.0):
-        self.world = world
-        self.alpha, self.gamma = float(alpha), float(gamma)
-        self.Q = np.full((world.ny, world.nx, world.n_actions), float(q0))
-        self.updates = 0
-
-    def update(self, s, a, r, s2, done) -> None:
-        if len(s) == 0:
-            return
-        q_updates(self.Q, np.ascontiguousarray(s, np.int64), np.ascontiguousarray(a, np.int64),
-                  np.ascontiguousarray(r, np.float64), np.ascontiguousarray(s2, np.int64),
-                  np.ascontiguousarray(done, np.bool_), self.alpha, self.gamma)
-        self.updates += len(s)
-
-    def table(self) -> np.ndarray:
-        return self.Q
-
-    # warm start ---------------------------------------------------------------
-    def save(self, path: str) -> None:
-        w = self.world
-        with open(path, "wb") as fh:  # keep the exact file name (no added .npz)
-            np.savez_compressed(fh, kind=np.array("qtable"), q=self.Q, origin=w.origin,
-                                resolution=np.array(w.res), n_actions=np.array(w.n_actions),
-                                map_id=np.array(w.map.id))
-
-    def load(self, path: str) -> None:
-        d = np.load(path, allow_pickle=False)
-        if str(d["kind"]) != "qtable":
-            raise ValueError(f"{path}: not a QSMODE Q-table file")
-        q = d["q"]
-        if q.shape != self.Q.shape:
-            raise ValueError(f"{path}: Q-table shape {q.shape} does not match this run's {self.Q.shape}")
-        if abs(float(d["resolution"]) - self.world.res) > 1e-12:
-            raise ValueError(f"{path}: grid resolution {float(d['resolution'])} != {self.world.res}")
-        self.Q[...] = q

@@ -17,8 +17,8 @@ agree on every benchmark population (largest relative difference printed).
 
 Usage::
 
-    python -m rp2b.bench                      # M1, M16, M37, M50, population 30
-    python -m rp2b.bench --duration 10 --maps M50 --population 100
+    python -m benchmarks cost                      # M1, M16, M37, M50, population 30
+    python -m benchmarks cost --duration 10 --maps M50 --population 100
 """
 from __future__ import annotations
 
@@ -29,9 +29,9 @@ import time
 
 import numpy as np
 
-from .cost import CostModel
-from .cost_numpy import NumpyCostModel
-from .maps import MapError, get_map
+from rp2b.cost import CostModel
+from rp2b.cost_numpy import NumpyCostModel
+from rp2b.maps import MapError, get_map
 
 __all__ = ["main", "measure", "DEFAULT_MAPS", "SUITES"]
 

@@ -1,4 +1,4 @@
-"""Speed benchmark of the RL planners (``python -m planners.benchmark``, ``python -m rp2b bench --suite rl``).
+"""Speed benchmark of the RL planners (``python -m benchmarks rl``, ``python -m rp2b bench --suite rl``).
 
 Runs MODE, QSMODE and DQSMODE (``--planners`` for others, e.g. the literal
 variants) once each with the same seed on each map (default M37 and M50,
@@ -77,7 +77,7 @@ def _goal_share(algo):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m planners.benchmark", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks rl", description=__doc__.splitlines()[0])
     ap.add_argument("--maps", nargs="*", default=["M37", "M50"])
     ap.add_argument("--all-maps", action="store_true", help="all 50 maps (and their sums)")
     ap.add_argument("--planners", nargs="*", default=list(PLANNERS), help="MODE comes first in any case")

@@ -25,7 +25,7 @@ def main(argv=None) -> int:
     from rp2b.maps import map_ids
     from rp2b.runner import run
 
-    ap = argparse.ArgumentParser(prog="python -m baselines.classical.benchmark", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks classical", description=__doc__.split("\n")[0])
     ap.add_argument("--maps", nargs="*", default=None, help="map ids (default: all 50)")
     ap.add_argument("--planners", nargs="*", default=list(CLASSICAL))
     ap.add_argument("--seed", type=int, default=0)

@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .cost import CostModel
-from .maps import MapError, get_map
+from rp2b.cost import CostModel
+from rp2b.maps import MapError, get_map
 
 __all__ = ["main", "write_inputs", "time_command", "time_kernel"]
 

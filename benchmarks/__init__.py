@@ -1,0 +1,14 @@
+"""The speed benchmarks (benchmarks, not tests): ``python -m rp2b bench --suite SUITE`` or
+``python -m benchmarks SUITE``. One module per suite, each with a ``main(argv)``:
+
+- ``cost``: evaluations per second of the batch evaluator against a vectorised NumPy cost;
+- ``evaluate``: ``python -m rp2b evaluate`` end to end against the kernel;
+- ``rl``: QSMODE's and DQSMODE's wall time against MODE's;
+- ``metaheuristics``: each metaheuristic's own work against the time spent scoring its population;
+- ``classical``: the six classical planners' time per map.
+
+Each prints ratios against a baseline measured in the same run.
+"""
+
+#: The suites, by name (the module of each).
+SUITES = ("cost", "evaluate", "rl", "metaheuristics", "classical")
