@@ -199,21 +199,16 @@ def relu_mask(dh, h):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, scale, lr, step, base, known2):
+def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, scale, lr, step):
     """One training step on a batch; returns the loss. ``P`` (E, b1, W2, b2, W3, b3) main network,
     ``T`` the target network, ``M``, ``V`` Adam's moments (shaped like ``P``); ``untried`` (B, n_a)
-    marks the actions never taken from each batch state; ``step`` the 1-based step count.
-    ``base`` (ny * nx, n_a), if it has rows, is the baseline added to the network's outputs (the
-    network then learns Q / scale - base); ``known2`` (B, n_a), if it has rows, restricts the
-    bootstrap's max to the actions taken from s' (q0 / scale when there is none)."""  # pragma: no cover
+    marks the actions never taken from each batch state; ``step`` the 1-based step count."""  # pragma: no cover
     E, b1, W2, b2, W3, b3 = P
     TE, Tb1, TW2, Tb2, TW3, Tb3 = T
     B = rows.size
     if B == 0:
         return 0.0
     H1, H2, A = b1.size, b2.size, b3.size
-    use_base = base.shape[0] > 0
-    use_known2 = known2.shape[0] > 0
     # the batch's distinct rows in order of first appearance (a replay batch repeats cells):
     # one forward pass and one sparse Adam update each
     uniq, slot, nu = _distinct(rows)
@@ -235,19 +230,10 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
                     TW2T = np.ascontiguousarray(TW2.T)
                     TW3T = np.ascontiguousarray(TW3.T)
                 _forward(TE, Tb1, TW2T, Tb2, TW3T, Tb3, rows2[i], t1, t2, tq)
-                if use_base:
-                    for k in range(A):
-                        tq[k] += base[rows2[i], k]
-                if use_known2:
-                    fut = q0s
-                    for k in range(A):
-                        if known2[i, k] and tq[k] > fut:
-                            fut = tq[k]
-                else:
-                    fut = tq[0]
-                    for k in range(1, A):
-                        if tq[k] > fut:
-                            fut = tq[k]
+                fut = tq[0]
+                for k in range(1, A):
+                    if tq[k] > fut:
+                        fut = tq[k]
             y[i] = r[i] / scale + gamma * fut
     # loss and its gradient with respect to the outputs
     dq = np.zeros((B, A))
@@ -255,15 +241,11 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     for i in range(B):
         u = slot[i]
         e = q[u, a[i]] - y[i]
-        if use_base:
-            e += base[rows[i], a[i]]
         loss += e * e
         dq[i, a[i]] = 2.0 * e / B
         for k in range(A):
             if untried[i, k] and k != a[i]:
                 e2 = q[u, k] - q0s
-                if use_base:
-                    e2 += base[rows[i], k]
                 loss += e2 * e2
                 dq[i, k] = 2.0 * e2 / B
     loss /= B
@@ -311,7 +293,7 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
 
 @numba.njit(cache=True)
 def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, q0s, gamma, scale, lr, step,
-               sync, dirty, dirty_rows, n_dirty, base, td_known):  # pragma: no cover - compiled
+               sync, dirty, dirty_rows, n_dirty):  # pragma: no cover - compiled
     """One training step on the replay entries ``idx``: the batch gathered, the untried-action
     mask from ``experienced`` (all False without ``untried_target``), :func:`train_kernel`; the
     batch's table rows are marked in ``dirty`` / ``dirty_rows`` (``n_dirty[0]`` of them, or
@@ -326,18 +308,13 @@ def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, 
     done = np.empty(B, np.bool_)
     g = np.empty(B)
     untried = np.zeros((B, na), np.bool_)
-    known2 = np.zeros((B if td_known else 0, na), np.bool_)
     for i in range(B):
         k = idx[i]
         rows[i], a[i], r[i], rows2[i], done[i], g[i] = S[k], A[k], R[k], S2[k], D[k], G[k]
         if untried_target:
             for b in range(na):
                 untried[i, b] = not experienced[rows[i], b]
-        if td_known:
-            for b in range(na):
-                known2[i, b] = experienced[rows2[i], b]
-    loss = train_kernel(P, T, M, V, rows, a, r, rows2, done, g, untried, q0s, gamma, scale, lr, step, base,
-                        known2)
+    loss = train_kernel(P, T, M, V, rows, a, r, rows2, done, g, untried, q0s, gamma, scale, lr, step)
     E, TE = P[0], T[0]
     if n_dirty[0] >= 0:
         for i in range(B):
@@ -374,37 +351,6 @@ def _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G):  # pragma: 
 
 
 @numba.njit(cache=True)
-def remember_distinct(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos, held, size, slot_of):
-    """:func:`remember_pool` for a memory of distinct (cell, action) pairs: a move whose pair the
-    memory holds overwrites that entry (its reward, s', done and return: the latest chain's);
-    a new pair takes the next ring slot, evicting that slot's pair. ``slot_of`` (ny * nx * n_a)
-    is each pair's slot or -1, ``held`` 1 for the pairs held. Returns (moves, slots filled)."""  # pragma: no cover
-    cap = S.size
-    na = held.shape[1]
-    n = 0
-    k = 0
-    for i in range(start.size):
-        for u in range(start[i], start[i] + count[i]):
-            row = int(pool[u, 1]) * nx + int(pool[u, 0])
-            a = int(pool[u, 2])
-            experienced[row, a] = True
-            pair = row * na + a
-            w = slot_of[pair]
-            if w < 0:
-                w = (pos + k) % cap
-                k += 1
-                if w < size or k > cap:
-                    old = S[w] * na + A[w]
-                    slot_of[old] = -1
-                    held[S[w], A[w]] = 0
-                slot_of[pair] = w
-                held[row, a] = 1
-            _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G)
-            n += 1
-    return n, k
-
-
-@numba.njit(cache=True)
 def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos, held, size):  # pragma: no cover
     """:meth:`CellDQN.remember` of the chain rows pool[start[i]:start[i] + count[i]] (columns sx,
     sy, a, s2x, s2y, done, r, G), i in order, without gathering them first: every move is marked
@@ -435,48 +381,21 @@ def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experience
     return n
 
 
-
-
-def distance_baseline(world, gamma: float) -> np.ndarray:
-    """The ``distance`` baseline b(s, a) = -d(c(s'), goal) / (1 - gamma), shape (ny * nx, n_a):
-    the return of a path that stays at the distance of the cell s' that action a leads to (s' =
-    s where a leaves the grid). Two moves from one cell that end 0.15 m apart differ by
-    0.15 / (1 - gamma) in it, the size of their difference in the true returns where nothing is
-    in the way, so the network is left to learn what the obstacles add."""
-    ny, nx = world.ny, world.nx
-    iy, ix = np.divmod(np.arange(ny * nx), nx)
-    jx = ix[:, None] + world.steps[None, :, 0]
-    jy = iy[:, None] + world.steps[None, :, 1]
-    off = (jx < 0) | (jx >= nx) | (jy < 0) | (jy >= ny)
-    jx = np.where(off, ix[:, None], jx)
-    jy = np.where(off, iy[:, None], jy)
-    cx = world.origin[0] + jx * world.res
-    cy = world.origin[1] + jy * world.res
-    d = np.hypot(cx - world.goal_xy[0], cy - world.goal_xy[1])
-    return -d / (1.0 - float(gamma))
-
-
 class CellDQN:
     """Main and target networks, replay memory and training of the cell-input Q-network
     (the interface of :class:`planners._dqn.DQNAgent`)."""
 
     def __init__(self, world, rng: np.random.Generator, gamma: float, memory: int, batch: int, n_freq: int,
                  lr: float, hidden: tuple[int, int], value_scale: float, q0: float, untried_target: bool,
-                 baseline: str = "none", untried: str = "target", embed_std: float = 1.0,
-                 known: str = "experienced", memory_kind: str = "ring"):
+                 known: str = "experienced"):
         # the values are DQSMODE's settings, checked there (choices and check()): one source
         self.world = world
-        self.baseline, self.untried, self.known = baseline, untried, known
+        self.known = known
         self.gamma, self.batch, self.n_freq, self.lr = float(gamma), int(batch), int(n_freq), float(lr)
         self.value_scale = float(value_scale)
         self.q0s = float(q0) / self.value_scale
+        # untried actions trained towards q0, and valued q0 in the rollout
         self.untried_target = bool(untried_target)
-        # "target": untried actions trained towards q0 (and valued q0 in the rollout); "mask": not
-        # trained, valued q0 in the rollout and left out of the bootstrap's max
-        self._train_untried = self.untried_target and untried == "target"
-        self._td_known = self.untried_target and untried == "mask"
-        self.base = (distance_baseline(world, self.gamma) / self.value_scale if baseline == "distance"
-                     else np.zeros((0, world.n_actions)))
         self.hidden = (int(hidden[0]), int(hidden[1]))
         self.encoding = "cell"
         h1, h2 = self.hidden
@@ -484,8 +403,6 @@ class CellDQN:
         # torch's default initialisations: N(0, 1) embedding, U(+-1/sqrt(fan_in)) linear layers
         u2, u3 = 1.0 / math.sqrt(h1), 1.0 / math.sqrt(h2)
         E0 = rng.standard_normal((nc, h1))
-        if embed_std != 1.0:
-            E0 *= embed_std
         self.P = [E0, np.zeros(h1), rng.uniform(-u2, u2, (h2, h1)),
                   rng.uniform(-u2, u2, h2), rng.uniform(-u3, u3, (na, h2)), rng.uniform(-u3, u3, na)]
         if q0 != 0.0:
@@ -508,8 +425,6 @@ class CellDQN:
         self.G = np.full(cap, np.nan)
         self.experienced = np.zeros((nc, na), np.bool_)
         self.held = np.zeros((nc, na), np.int32)      # replay entries per (cell, action)
-        self.distinct = memory_kind == "distinct"
-        self._slot_of = np.full(nc * na if self.distinct else 0, -1, np.int64)
         # the actions that count as tried: ever taken ("experienced") or held by the replay memory
         self._known = self.experienced if known == "experienced" else self.held
         self._no_known = np.zeros((0, na), np.bool_)
@@ -535,16 +450,6 @@ class CellDQN:
     def remember_chains(self, pool, start, count, returns: bool) -> int:
         """:meth:`remember` of the chain rows of a :class:`~planners._cell_chains.ChainCache` pool
         (the rows of individual i at pool[start[i]:start[i] + count[i]]), in one compiled pass."""
-        if self.distinct:
-            n, k = remember_distinct(pool, start, count, self.world.nx, bool(returns), self.S, self.A, self.R,
-                                     self.S2, self.D, self.G, self.experienced, self.pos, self.held, self.size,
-                                     self._slot_of)
-            k = min(int(k), self.capacity)
-            n = int(n)
-            self.written += k
-            self.pos = int((self.pos + k) % self.capacity)
-            self.size = min(self.size + k, self.capacity)
-            return n
         n = int(remember_pool(pool, start, count, self.world.nx, bool(returns), self.S, self.A, self.R, self.S2,
                               self.D, self.G, self.experienced, self.pos, self.held, self.size))
         k = min(n, self.capacity)
@@ -568,9 +473,9 @@ class CellDQN:
             self.train_steps += 1
             sync = self.train_steps % self.n_freq == 0
             self.last_loss = float(train_step(P, T, M, V, idx, self.S, self.A, self.R, self.S2, self.D, self.G,
-                                              self._known, self._train_untried, self.q0s, self.gamma,
+                                              self._known, self.untried_target, self.q0s, self.gamma,
                                               self.value_scale, self.lr, self.train_steps, sync, self._dirty,
-                                              self._dirty_rows, self._n_dirty, self.base, self._td_known))
+                                              self._dirty_rows, self._n_dirty))
             if sync:
                 self.syncs += 1
 
@@ -580,16 +485,13 @@ class CellDQN:
         seen, stamp = w.fresh_stamp()
         out, n, ok = greedy_rollout_net(E, b1, W2, b2, W3, b3, _ZERO2, _ONE2, w.origin, w.res,
                                         w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
-                                        int(c2_max), 0, True, bool(fresh), seen, stamp,
-                                        self._known if self.untried_target else self._no_known, self.q0s,
-                                        self.base)
+                                        int(c2_max), True, bool(fresh), seen, stamp,
+                                        self._known if self.untried_target else self._no_known, self.q0s)
         return w.waypoints_of(out, n, ok, nd)
 
     def table(self) -> np.ndarray:
         w = self.world
         q = forward_cells(*self.P, np.arange(w.ny * w.nx, dtype=np.int64))
-        if self.base.shape[0]:
-            q = q + self.base
         q = q * self.value_scale
         return q.reshape(w.ny, w.nx, w.n_actions)
 
@@ -600,7 +502,6 @@ class CellDQN:
         w = self.world
         d = {"kind": np.array("cell_qnetwork"), "n_actions": np.array(w.n_actions), "hidden": np.array(self.hidden),
              "map_id": np.array(w.map.id), "value_scale": np.array(self.value_scale),
-             "baseline": np.array(self.baseline),
              "train_steps": np.array(self.train_steps), "size": np.array(self.size), "pos": np.array(self.pos)}
         for name, group in (("P", self.P), ("T", self.T), ("M", self.M), ("V", self.V)):
             for i, x in enumerate(group):
@@ -617,9 +518,9 @@ class CellDQN:
         if int(d["n_actions"]) != self.world.n_actions or tuple(int(h) for h in d["hidden"]) != self.hidden:
             raise ValueError(f"{path}: network ({int(d['n_actions'])} actions, hidden {list(d['hidden'])}) does not "
                              f"match this run ({self.world.n_actions} actions, hidden {list(self.hidden)})")
-        saved = str(d["baseline"]) if "baseline" in d.files else "none"
-        if saved != self.baseline:
-            raise ValueError(f"{path}: network trained with dqn_baseline = {saved!r}, this run uses {self.baseline!r}")
+        if "baseline" in d.files and str(d["baseline"]) != "none":      # a file of an earlier version
+            raise ValueError(f"{path}: network trained with dqn_baseline = {str(d['baseline'])!r}, a setting this "
+                             "version no longer has (studies/study_rl.md)")
         if d["P0"].shape != self.P[0].shape:
             raise ValueError(f"{path}: grid of {d['P0'].shape[0]} cells, this map has {self.P[0].shape[0]}")
         if d["S"].shape[0] != self.capacity:

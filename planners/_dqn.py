@@ -50,8 +50,6 @@ class QNetwork(nn.Module):
 
 #: Inputs of this (torch) Q-network: the paper's scaled (x, y), or with Fourier features. The cell
 #: input (``dqn_input = "cell"``) is :class:`planners._cell_dqn.CellDQN`.
-#: The inputs this network takes (DQSMODE's ``dqn_input`` values other than "cell", checked there).
-ENCODINGS = ("xy", "fourier")
 
 
 @numba.njit(cache=True)
@@ -126,11 +124,9 @@ class DQNAgent:
 
     def __init__(self, world: GridWorld, rng: np.random.Generator, gamma: float, memory: int,
                  batch: int, n_freq: int, lr: float, hidden: tuple[int, int] | None = None,
-                 encoding: str = "xy", fourier: int = 0, value_scale: float = 1.0, q0: float = 0.0,
-                 untried_target: bool = False):
-        """``hidden`` (NH1, NH2) (None: the paper's :func:`hidden_sizes`); ``encoding`` the input
-        (:data:`ENCODINGS`): ``xy`` the scaled cell centre (the paper), ``fourier`` with the sines
-        and cosines of pi k x, k = 1..``fourier``; the network predicts
+                 value_scale: float = 1.0, q0: float = 0.0, untried_target: bool = False):
+        """``hidden`` (NH1, NH2) (None: the paper's :func:`hidden_sizes`); the input is the scaled
+        cell centre (x, y) in [-1, 1]^2 (the paper's); the network predicts
         Q / ``value_scale``; ``q0`` != 0 starts the output layer's biases at q0 / value_scale
         (the pessimistic start). ``untried_target``: every training step also pulls the outputs of the
         actions never taken from a batch state towards q0 / value_scale (the network form of a
@@ -141,15 +137,13 @@ class DQNAgent:
         self.gamma = float(gamma)
         self.batch = int(batch)
         self.n_freq = int(n_freq)
-        self.encoding = encoding
-        self.fourier = int(fourier) if encoding == "fourier" else 0
         self.value_scale = float(value_scale)
         b = world.map.bounds
         self._lo = np.array([b.xmin, b.ymin])
         self._span = np.array([b.width, b.height])
         nh1, nh2 = hidden_sizes(world.n_actions) if not hidden else (int(hidden[0]), int(hidden[1]))
         self.hidden = (nh1, nh2)
-        n_in = 2 + 4 * self.fourier
+        n_in = 2
         seed = int(rng.integers(0, 2 ** 62))
         gen_state = torch.random.get_rng_state()
         torch.manual_seed(seed)
@@ -173,16 +167,7 @@ class DQNAgent:
         self.last_loss = float("nan")
         centers = world.centers(np.stack(np.meshgrid(np.arange(world.nx), np.arange(world.ny)),
                                          axis=-1).reshape(-1, 2))
-        self._grid_in = self.encode(torch.from_numpy(self.scale(centers)))
-
-    def encode(self, x: torch.Tensor) -> torch.Tensor:
-        """Network input of scaled points (n, 2): themselves, or with their Fourier features."""
-        if not self.fourier:
-            return x
-        k = torch.arange(1, self.fourier + 1, dtype=x.dtype) * math.pi
-        a0, a1 = x[:, :1] * k, x[:, 1:2] * k
-        f = torch.stack([torch.sin(a0), torch.cos(a0), torch.sin(a1), torch.cos(a1)], dim=2)
-        return torch.cat([x, f.reshape(len(x), -1)], dim=1)
+        self._grid_in = torch.from_numpy(self.scale(centers))
 
     def scale(self, points: np.ndarray) -> np.ndarray:
         return (2.0 * (np.asarray(points, float) - self._lo) / self._span - 1.0).astype(np.float32)
@@ -213,8 +198,8 @@ class DQNAgent:
 
     def loss_on(self, idx: np.ndarray) -> torch.Tensor:
         m = self.memory
-        s = self.encode(torch.from_numpy(m.S[idx]))
-        s2 = self.encode(torch.from_numpy(m.S2[idx]))
+        s = torch.from_numpy(m.S[idx])
+        s2 = torch.from_numpy(m.S2[idx])
         a = torch.from_numpy(m.A[idx])
         r = torch.from_numpy(m.R[idx])
         if self.value_scale != 1.0:
@@ -271,8 +256,8 @@ class DQNAgent:
                  else np.zeros((0, w.n_actions), np.bool_))
         out, n, ok = greedy_rollout_net(*P, self._lo, self._span, w.origin, w.res,
                                         w.occ if blocked is None else blocked, w.start, w.goal, w.steps,
-                                        int(c2_max), self.fourier, False, bool(fresh), seen, stamp,
-                                        known, self._q0s, np.zeros((0, w.n_actions)))
+                                        int(c2_max), False, bool(fresh), seen, stamp,
+                                        known, self._q0s)
         return w.waypoints_of(out, n, ok, nd)
 
     def table(self) -> np.ndarray:
@@ -287,7 +272,7 @@ class DQNAgent:
     def save(self, path: str) -> None:
         w = self.world
         torch.save({"kind": "qnetwork", "n_actions": w.n_actions, "hidden": list(self.hidden),
-                    "encoding": self.encoding, "fourier": self.fourier, "value_scale": self.value_scale,
+                    "encoding": "xy", "value_scale": self.value_scale,
                     "untried_target": self.untried_target,
                     **({"experienced": torch.from_numpy(self.experienced), "cells": torch.from_numpy(self._cells)}
                        if hasattr(self, "_cells") else {}),
@@ -300,11 +285,9 @@ class DQNAgent:
         d = torch.load(path, weights_only=True)
         if d.get("kind") != "qnetwork":
             raise ValueError(f"{path}: not a DQSMODE Q-network file")
-        if str(d.get("encoding", "xy")) != self.encoding:
-            raise ValueError(f"{path}: network input {d.get('encoding', 'xy')!r}, this run {self.encoding!r}")
-        if int(d.get("fourier", 0)) != self.fourier:
-            raise ValueError(f"{path}: network input has {d.get('fourier', 0)} Fourier frequencies, this run "
-                             f"{self.fourier}")
+        if str(d.get("encoding", "xy")) != "xy" or int(d.get("fourier", 0)):     # a file of an earlier version
+            raise ValueError(f"{path}: network input {d.get('encoding')!r} with {d.get('fourier', 0)} Fourier "
+                             "frequencies, which this version no longer has (the input is the cell centre, 'xy')")
         if int(d["n_actions"]) != self.world.n_actions or tuple(d["hidden"]) != self.hidden:
             raise ValueError(f"{path}: network ({d['n_actions']} actions, hidden {d['hidden']}) does not "
                              f"match this run ({self.world.n_actions} actions, hidden {self.hidden})")

@@ -48,7 +48,7 @@ RL_LEARNING = {"mode2_transitions": "cells", "chain_paths": "collision_free", "q
 RL_SETTINGS = tuple(RL_LITERAL)
 #: DQSMODE's network as the paper gives it: (x, y) input, NH1 = round(2/3 * 2 + n_a), NH2 = ceil(NH1 / 2),
 #: raw Q values as outputs.
-DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_fourier": 8, "dqn_value_scale": 1.0,
+DQN_LITERAL = {"dqn_hidden": [], "dqn_input": "xy", "dqn_value_scale": 1.0,
                "dqn_untried_target": False, "dqn_target": "td", "replay_memory": 1000, "batch_size": 32,
                "learning_rate": 1e-3, "dqn_known": "experienced", "dqn_chain_store": "once"}
 #: The learning DQSMODE as first configured: every action ever taken counts as tried, each chain is
@@ -267,29 +267,20 @@ class DQSMODE(QSMODE):
         # open in the paper; the learning configuration's values (studies/study_rl.md), the literal's in DQN_LITERAL
         "learning_rate": 3e-3,      # Adam step size (literal: 1e-3, MATLAB's default)
         "dqn_input": "cell",        # "cell": a network on a learned table of the cells (planners/_cell_dqn.py);
-                                    # "xy": the scaled cell centre, the paper's (planners/_dqn.py); "fourier"
+                                    # "xy": the scaled cell centre, the paper's (planners/_dqn.py)
         "dqn_hidden": [32, 32],     # two hidden sizes; [] = the paper's NH1 = round(2/3 * 2 + n_a), NH2 = ceil(NH1 / 2)
         "dqn_value_scale": 100.0,   # outputs scaled by this (literal: 1, raw Q values; <= 0: automatic)
         "dqn_untried_target": True,  # untried actions trained towards the Q start (literal: false)
         "dqn_target": "chain_return",  # "chain_return": the chain's discounted return; "td": Eq. (20) (literal)
-        # the xy network only (dqn_input "xy" or "fourier")
-        "dqn_fourier": 8,           # Fourier frequencies of the "fourier" input
         # the cell network only (dqn_input "cell"); the value each must keep with the xy network: CELL_ONLY
         "dqn_known": "replay",      # tried actions: those the replay memory holds ("experienced": ever taken)
         "dqn_chain_store": "held",  # chains stored again when the memory may have overwritten them ("once")
-        "dqn_baseline": "none",     # "distance" adds -d(s', goal) / (1 - gamma) to its outputs
-        "dqn_embed_std": 1.0,       # standard deviation of the table's N(0, s^2) start
-        "dqn_untried": "target",    # untried actions trained towards q0 ("target") or only masked ("mask")
-        "dqn_memory": "ring",       # replay memory of every move ("ring"), or of distinct (cell, action) pairs
     }
     #: The cell network's own settings, with the value each must have when the xy network runs.
-    CELL_ONLY = {"dqn_baseline": "none", "dqn_untried": "target", "dqn_embed_std": 1.0, "dqn_known": "experienced",
-                 "dqn_memory": "ring", "dqn_chain_store": "once"}
+    CELL_ONLY = {"dqn_known": "experienced", "dqn_chain_store": "once"}
 
-    choices = {**QSMODE.choices, "dqn_input": ("xy", "fourier", "cell"), "dqn_target": ("td", "chain_return"),
-               "dqn_baseline": ("none", "distance"), "dqn_untried": ("target", "mask"),
-               "dqn_known": ("experienced", "replay"), "dqn_memory": ("ring", "distinct"),
-               "dqn_chain_store": ("once", "held")}
+    choices = {**QSMODE.choices, "dqn_input": ("xy", "cell"), "dqn_target": ("td", "chain_return"),
+               "dqn_known": ("experienced", "replay"), "dqn_chain_store": ("once", "held")}
 
     def check(self) -> None:
         from rp2b.planner import SettingsError
@@ -298,9 +289,6 @@ class DQSMODE(QSMODE):
         if hidden and (len(hidden) != 2 or min(hidden) < 1):
             raise SettingsError(f"planner {self.name}: setting 'dqn_hidden' must be [] (the paper's NH1, NH2) or "
                                 f"two positive sizes, got {s['dqn_hidden']!r}")
-        if not float(s["dqn_embed_std"]) > 0:
-            raise SettingsError(f"planner {self.name}: setting 'dqn_embed_std' must be positive, got "
-                                f"{s['dqn_embed_std']!r}")
         if s["dqn_input"] != "cell":
             for k, neutral in self.CELL_ONLY.items():
                 if s[k] != neutral:
@@ -318,12 +306,10 @@ class DQSMODE(QSMODE):
             from ._cell_dqn import CellDQN
             return CellDQN(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
                            s["learning_rate"], hidden or (32, 32), scale, self._q0(), bool(s["dqn_untried_target"]),
-                           baseline=s["dqn_baseline"], untried=s["dqn_untried"],
-                           embed_std=float(s["dqn_embed_std"]), known=s["dqn_known"],
-                           memory_kind=s["dqn_memory"])
+                           known=s["dqn_known"])
         from ._dqn import DQNAgent
         return DQNAgent(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
-                        s["learning_rate"], hidden=hidden, encoding=s["dqn_input"], fourier=int(s["dqn_fourier"]),
+                        s["learning_rate"], hidden=hidden,
                         value_scale=scale,
                         q0=self._q0(), untried_target=bool(s["dqn_untried_target"]))
 

@@ -12,7 +12,7 @@ import numpy as np
 #: outcome of one cell step (:func:`step`)
 MOVED, REFUSED, AT_GOAL = 0, 1, 2
 
-__all__ = ["MOVED", "REFUSED", "AT_GOAL", "step", "greedy_rollout", "greedy_rollout_fresh", "greedy_rollout_net", "encode_point", "dense_skip", "relu"]
+__all__ = ["MOVED", "REFUSED", "AT_GOAL", "step", "greedy_rollout", "greedy_rollout_fresh", "greedy_rollout_net", "dense_skip", "relu"]
 
 
 @numba.njit(cache=True)
@@ -110,20 +110,6 @@ def greedy_rollout_fresh(Q, blocked, start, goal, steps, max_steps, seen, stamp)
     return out, n, False
 
 
-@numba.njit(cache=True)
-def encode_point(x0, x1, n_freq, out):  # pragma: no cover - compiled
-    """Network input of a point scaled to [-1, 1]^2: (x0, x1) followed, for k = 1..n_freq, by
-    sin(pi k x0), cos(pi k x0), sin(pi k x1), cos(pi k x1) (the ``fourier`` encoding)."""
-    out[0] = x0
-    out[1] = x1
-    for k in range(1, n_freq + 1):
-        j = 2 + 4 * (k - 1)
-        out[j] = np.sin(np.pi * k * x0)
-        out[j + 1] = np.cos(np.pi * k * x0)
-        out[j + 2] = np.sin(np.pi * k * x1)
-        out[j + 3] = np.cos(np.pi * k * x1)
-
-
 @numba.njit(cache=True, inline="always")
 def dense_skip(WT, b, x, out):  # pragma: no cover - compiled
     """out = b + W x for a dense layer given as its transpose WT (inputs x outputs): each output
@@ -149,30 +135,27 @@ def relu(v):  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
-                       max_steps, n_freq, cell_input, fresh, seen, stamp, known, q_untried, base):  # pragma: no cover
+                       max_steps, cell_input, fresh, seen, stamp, known, q_untried):  # pragma: no cover
     """Algorithm 3 on a two-hidden-layer ReLU network, evaluated at the visited cells.
 
     Input: with ``cell_input`` the cell itself (one-hot: the first layer is the row
     ``W1[iy * nx + ix]`` of a per-cell table of shape (ny * nx, NH1)); otherwise the
-    cell centre scaled to [-1, 1] with ``n_freq`` Fourier frequencies
-    (:func:`encode_point`; 0 = the plain (x, y) input) and W1 of shape (NH1, inputs).
+    cell centre scaled to [-1, 1] (the paper's (x, y) input) and W1 of shape (NH1, 2).
     With ``fresh`` the rollout never re-enters a cell (:func:`greedy_rollout_fresh`);
     otherwise a refused move keeps the state (:func:`greedy_rollout`). ``known`` (ny * nx, n_a),
     if it has rows, marks the actions taken from each cell in training: the others are valued
-    ``q_untried`` (the pessimistic start) instead of the network's output. ``base`` (ny * nx, n_a),
-    if it has rows, is added to the outputs (the network's baseline). Same return contract.
+    ``q_untried`` (the pessimistic start) instead of the network's output. Same return contract.
     """
     na = W3.shape[0]
     nx = blocked.shape[1]
     use_known = known.shape[0] > 0
-    use_base = base.shape[0] > 0
     nh1 = b1.shape[0]
     nh2 = W2.shape[0]
     W2T = np.ascontiguousarray(W2.T).astype(np.float64)   # exact: float32 -> float64
     W3T = np.ascontiguousarray(W3.T).astype(np.float64)
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
-    inp = np.empty(2 + 4 * n_freq)
+    inp = np.empty(2)
     h1 = np.empty(nh1)
     h2 = np.empty(nh2)
     q = np.empty(na)
@@ -196,8 +179,8 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
                     v = float(W1[row, j]) + float(b1[j])
                     h1[j] = v if v > 0.0 else 0.0
             else:
-                encode_point(2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0,
-                             2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0, n_freq, inp)
+                inp[0] = 2.0 * (origin[0] + cx * res - lo[0]) / span[0] - 1.0
+                inp[1] = 2.0 * (origin[1] + cy * res - lo[1]) / span[1] - 1.0
                 for j in range(nh1):
                     v = float(b1[j])
                     for i in range(W1.shape[1]):
@@ -206,9 +189,6 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
             dense_skip(W2T, b2, h1, h2)
             relu(h2)
             dense_skip(W3T, b3, h2, q)
-            if use_base:
-                for b in range(na):
-                    q[b] += base[row, b]
             if use_known:
                 for b in range(na):
                     if not known[row, b]:

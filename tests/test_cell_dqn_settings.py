@@ -1,13 +1,14 @@
 """DQSMODE's cell-network settings beyond the first learning configuration: which actions count as
-tried (ever taken, or held by the replay memory), a memory of distinct pairs, the untried-action
-treatment, the distance baseline and the scale of the table's start."""
+tried (ever taken, or held by the replay memory), the untried-action targets and the training step.
+(The distinct-pair memory, the masked untried actions, the distance baseline and the scale of the
+table's start were measured and rejected, studies/study_rl.md, and have left the planner.)"""
 import numpy as np
 import pytest
 
 from rp2b.maps import get_map
 from rp2b.runner import run
 
-from planners._cell_dqn import CellDQN, distance_baseline, forward_cells, train_kernel
+from planners._cell_dqn import CellDQN, forward_cells, train_kernel
 from planners.gridworld import GridWorld
 from planners.rollout import greedy_rollout_fresh
 
@@ -53,24 +54,6 @@ def test_held_counts_follow_the_ring_memory_through_evictions():
     assert default._known is default.experienced
 
 
-def test_distinct_memory_holds_each_pair_once_with_its_latest_move():
-    w = _world()
-    ag = _agent(w, memory=30, known="replay", memory_kind="distinct")
-    rng = np.random.default_rng(2)
-    latest = {}
-    for n in (20, 40, 15):
-        s, a, r, s2, d, g = _moves(w, rng, n, n_cells=12)
-        ag.remember(s, a, r, s2, d, returns=g)
-        for i in range(n):
-            latest[(int(s[i, 1] * w.nx + s[i, 0]), int(a[i]))] = g[i]
-        pairs = list(zip(ag.S[:ag.size].tolist(), ag.A[:ag.size].tolist()))
-        assert len(set(pairs)) == len(pairs)                      # no pair twice
-        assert np.array_equal(ag.held, _held_by_memory(ag)) and ag.held.max() <= 1
-        for k, (row, act) in enumerate(pairs):
-            assert ag.G[k] == latest[(row, act)]                  # the latest return of the pair
-    assert ag.size == 30
-
-
 @pytest.mark.slow
 def test_rollout_with_replay_known_equals_the_masked_table_rollout():
     w = _world("M3")
@@ -92,15 +75,10 @@ def test_rollout_with_replay_known_equals_the_masked_table_rollout():
         assert np.array_equal(got[0], want[0])
 
 
-def _loss_reference(P, T, rows, a, r, rows2, done, G, untried, q0s, gamma, scale, base, known2):
-    """The loss of one step written out with numpy (Eqs. 20-21 with the baseline and the mask)."""
-    q = forward_cells(*P, rows) + (base[rows] if base.shape[0] else 0.0)
-    tq = forward_cells(*T, rows2) + (base[rows2] if base.shape[0] else 0.0)
-    if known2.shape[0]:
-        fut = np.where(known2, tq, -np.inf).max(1)
-        fut = np.maximum(fut, q0s)
-    else:
-        fut = tq.max(1)
+def _loss_reference(P, T, rows, a, r, rows2, done, G, untried, q0s, gamma, scale):
+    """The loss of one step written out with numpy (Eqs. 20-21 with the untried-action targets)."""
+    q = forward_cells(*P, rows)
+    fut = forward_cells(*T, rows2).max(1)
     y = np.where(np.isnan(G), r / scale + gamma * np.where(done, 0.0, fut), G / scale)
     B = rows.size
     e = q[np.arange(B), a] - y
@@ -108,9 +86,8 @@ def _loss_reference(P, T, rows, a, r, rows2, done, G, untried, q0s, gamma, scale
     return (np.sum(e ** 2) + np.sum(np.where(other, q - q0s, 0.0) ** 2)) / B
 
 
-@pytest.mark.parametrize("with_base", [False, True])
-@pytest.mark.parametrize("with_known", [False, True])
-def test_training_loss_with_baseline_and_bootstrap_mask(with_base, with_known):
+@pytest.mark.parametrize("with_untried", [False, True])
+def test_training_loss_equals_its_numpy_form(with_untried):
     rng = np.random.default_rng(5)
     nc, h1, h2, B = 30, 6, 5, 20
     P = [rng.standard_normal((nc, h1)), rng.standard_normal(h1) * 0.1, rng.standard_normal((h2, h1)) * 0.4,
@@ -119,90 +96,51 @@ def test_training_loss_with_baseline_and_bootstrap_mask(with_base, with_known):
     rows, rows2 = rng.integers(0, nc, B), rng.integers(0, nc, B)
     a, r, done = rng.integers(0, NA, B), rng.standard_normal(B), rng.random(B) < 0.2
     G = np.where(rng.random(B) < 0.5, rng.standard_normal(B) * 5, np.nan)
-    untried = rng.random((B, NA)) < 0.4
-    base = rng.standard_normal((nc, NA)) if with_base else np.zeros((0, NA))
-    known2 = rng.random((B, NA)) < 0.3 if with_known else np.zeros((0, NA), bool)
+    untried = rng.random((B, NA)) < 0.4 if with_untried else np.zeros((B, NA), bool)
     args = (rows, a, r, rows2, done, G, untried, -1.5, 0.9, 10.0)
-    want = _loss_reference(P, T, *args, base, known2)
+    want = _loss_reference(P, T, *args)
     got = train_kernel(tuple(p.copy() for p in P), tuple(T), tuple(np.zeros_like(p) for p in P),
-                       tuple(np.zeros_like(p) for p in P), *args, 0.01, 1, base, known2)
+                       tuple(np.zeros_like(p) for p in P), *args, 0.01, 1)
     assert got == pytest.approx(want, rel=1e-12)
-
-
-def test_baseline_is_training_on_the_residual():
-    """With known returns and no untried targets, a step with the baseline b is the step without it
-    on the targets G - b * scale: the network learns what the baseline leaves over."""
-    rng = np.random.default_rng(6)
-    nc, h1, h2, B, scale = 25, 6, 5, 16, 10.0
-    P = [rng.standard_normal((nc, h1)), rng.standard_normal(h1) * 0.1, rng.standard_normal((h2, h1)) * 0.4,
-         rng.standard_normal(h2) * 0.1, rng.standard_normal((NA, h2)) * 0.4, rng.standard_normal(NA) * 0.1]
-    rows, a, rows2 = rng.integers(0, nc, B), rng.integers(0, NA, B), rng.integers(0, nc, B)
-    r, done, G = rng.standard_normal(B), np.zeros(B, bool), rng.standard_normal(B) * 5
-    none = np.zeros((B, NA), bool)
-    base = rng.standard_normal((nc, NA))
-    out = []
-    for b, g in ((base, G), (np.zeros((0, NA)), G - base[rows, a] * scale)):
-        mine = [p.copy() for p in P]
-        loss = train_kernel(tuple(mine), tuple(P), tuple(np.zeros_like(p) for p in P),
-                            tuple(np.zeros_like(p) for p in P), rows, a, r, rows2, done, g, none, -1.0, 0.9, scale,
-                            0.01, 1, b, np.zeros((0, NA), bool))
-        out.append((loss, mine))
-    assert out[0][0] == pytest.approx(out[1][0], rel=1e-12)
-    for x, y in zip(out[0][1], out[1][1]):
-        assert np.allclose(x, y, rtol=1e-9, atol=1e-12)
-
-
-def test_distance_baseline_values():
-    w = _world("M3")
-    b = distance_baseline(w, 0.9)
-    assert b.shape == (w.ny * w.nx, NA)
-    iy, ix = 20, 30
-    row = iy * w.nx + ix
-    for k in range(NA):
-        c = w.origin + (np.array([ix, iy]) + w.steps[k]) * w.res
-        assert b[row, k] == pytest.approx(-np.hypot(*(c - w.goal_xy)) / 0.1)
-    # an action off the grid is valued at the cell itself
-    off = [k for k in range(NA) if w.steps[k, 0] < 0]
-    assert np.all(b[0 * w.nx + 0, off] == pytest.approx(-np.hypot(*(w.origin - w.goal_xy)) / 0.1))
-
-
-def test_embedding_start_is_scaled_from_the_same_draws():
-    w = _world("M3")
-    a, b = _agent(w), _agent(w, embed_std=0.01)
-    assert np.array_equal(b.P[0], a.P[0] * 0.01)
-    assert all(np.array_equal(x, y) for x, y in zip(a.P[1:], b.P[1:]))
 
 
 def test_bad_settings_are_refused():
     """The allowed values have one source, DQSMODE's choices and check(): refused when it is built."""
     from rp2b.planner import SettingsError
-    for kw, name in (({"dqn_baseline": "potential"}, "dqn_baseline"), ({"dqn_untried": "zero"}, "dqn_untried"),
-                     ({"dqn_known": "all"}, "dqn_known"), ({"dqn_memory": "heap"}, "dqn_memory"),
-                     ({"dqn_embed_std": 0.0}, "dqn_embed_std"), ({"dqn_input": "pixels"}, "dqn_input")):
+    for kw, name in (({"dqn_known": "all"}, "dqn_known"), ({"dqn_chain_store": "twice"}, "dqn_chain_store"),
+                     ({"dqn_input": "fourier"}, "dqn_input"), ({"dqn_target": "mc"}, "dqn_target")):
         with pytest.raises(SettingsError, match=name):
             run("DQSMODE", "M1", 1, budget_scale=0.01, settings=kw)
-    with pytest.raises(SettingsError, match=r"'dqn_baseline' = 'distance' applies to the cell network only"):
-        run("DQSMODE", "M1", 1, budget_scale=0.01,
-            settings={"dqn_input": "xy", "dqn_known": "experienced", "dqn_chain_store": "once",
-                      "dqn_baseline": "distance"})
+    with pytest.raises(SettingsError, match=r"'dqn_chain_store' = 'held' applies to the cell network only"):
+        run("DQSMODE", "M1", 1, budget_scale=0.01, settings={"dqn_input": "xy", "dqn_known": "experienced"})
+    # the settings measured, rejected and used by no named configuration are gone (studies/study_rl.md)
+    for gone in ("dqn_baseline", "dqn_embed_std", "dqn_untried", "dqn_memory", "dqn_fourier"):
+        with pytest.raises(SettingsError, match="unknown setting"):
+            run("DQSMODE", "M1", 1, budget_scale=0.01, settings={gone: None})
 
 
-def test_warm_start_checks_the_baseline_and_rebuilds_the_held_counts(tmp_path):
+def test_warm_start_rebuilds_the_held_counts_and_refuses_a_removed_baseline(tmp_path):
     w = _world("M3")
-    ag = _agent(w, memory=40, known="replay", baseline="distance")
+    ag = _agent(w, memory=40, known="replay")
     rng = np.random.default_rng(7)
     ag.remember(*_moves(w, rng, 90, n_cells=30)[:5], returns=_moves(w, rng, 90, n_cells=30)[5])
     f = tmp_path / "net.npz"
     ag.save(str(f))
-    warm = _agent(w, memory=40, known="replay", baseline="distance")
+    warm = _agent(w, memory=40, known="replay")
     warm.load(str(f))
     assert np.array_equal(warm.held, ag.held)
+    # a file an earlier version wrote with the distance baseline (a setting since removed)
+    d = dict(np.load(f))
+    d["baseline"] = np.array("distance")
+    old = tmp_path / "old.npz"
+    with open(old, "wb") as fh:
+        np.savez_compressed(fh, **d)
     with pytest.raises(ValueError, match="dqn_baseline"):
-        _agent(w, memory=40, known="replay").load(str(f))
+        _agent(w, memory=40, known="replay").load(str(old))
 
 
-SETTINGS = [{"dqn_known": "replay"}, {"dqn_known": "replay", "dqn_chain_store": "held"}, {"dqn_memory": "distinct", "dqn_known": "replay"},
-            {"dqn_untried": "mask"}, {"dqn_baseline": "distance"}, {"dqn_embed_std": 0.01}]
+SETTINGS = [{"dqn_known": "replay"}, {"dqn_known": "replay", "dqn_chain_store": "held"},
+            {"dqn_known": "experienced", "dqn_chain_store": "once"}, {"dqn_untried_target": False}]
 
 
 @pytest.mark.slow

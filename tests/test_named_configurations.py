@@ -30,8 +30,10 @@ SAMPLE_MAP = "M22"
 SCALE = {"polyline": 1.0, "waypoint": 0.02}
 SEED = 7
 
-#: settings of a planner that were removed with no named configuration using them
-REMOVED: dict[str, set[str]] = {}
+#: settings of a planner that were removed with no named configuration using them (measured and
+#: rejected in studies/study_rl.md; the numbers there reproduce at commit a3c6d7f and before)
+_DQN_REMOVED = {"dqn_baseline", "dqn_embed_std", "dqn_untried", "dqn_memory", "dqn_fourier"}
+REMOVED: dict[str, set[str]] = {"DQSMODE": _DQN_REMOVED, "DQSMODE-literal": _DQN_REMOVED}
 
 
 def _digest(obj) -> str:

@@ -232,7 +232,7 @@ def test_cell_network_training_step_equals_torch():
     M = [np.zeros_like(p) for p in P]
     V = [np.zeros_like(p) for p in P]
     got = train_kernel(tuple(mine), tuple(Tn), tuple(M), tuple(V), rows, a, r, rows2, done, G, untried, q0s, gamma,
-                       scale, lr, 1, np.zeros((0, na)), np.zeros((0, na), bool))
+                       scale, lr, 1)
     assert got == pytest.approx(float(loss.detach()), rel=1e-12)
     for m_, ref in zip(mine, [emb] + dense):
         assert np.allclose(m_, ref.detach().numpy(), rtol=1e-10, atol=1e-12)
@@ -409,8 +409,7 @@ def test_cell_network_training_step_is_the_per_entry_pass_bit_for_bit():
     args = (rows, a, r, rows2, done, G, untried, -1.0, 0.9, 10.0, 0.01, 7)
     want_loss, want = _per_entry_step(P, Tn, M, V, *args)
     mine = [p.copy() for p in P]
-    got = train_kernel(tuple(mine), tuple(Tn), tuple(m.copy() for m in M), tuple(v.copy() for v in V), *args,
-                       np.zeros((0, na)), np.zeros((0, na), bool))
+    got = train_kernel(tuple(mine), tuple(Tn), tuple(m.copy() for m in M), tuple(v.copy() for v in V), *args)
     assert got == want_loss
     for m_, w_ in zip(mine, want):
         assert np.array_equal(m_, w_)
