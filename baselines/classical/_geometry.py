@@ -33,6 +33,12 @@ def obstacle_arrays(m: Map) -> tuple[np.ndarray, np.ndarray]:
     return circles, rects
 
 
+def bounds_array(m: Map) -> np.ndarray:
+    """The map's bounds as the float array (xmin, xmax, ymin, ymax) the compiled loops take."""
+    b = m.bounds
+    return np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
+
+
 @njit(cache=True)
 def point_free(x, y, circles, rects):
     """The point is not strictly inside any obstacle (zero point violation)."""

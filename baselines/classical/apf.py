@@ -43,7 +43,7 @@ from rp2b.planner import Planner, PolylinePlan
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._geometry import clearance_gradient, obstacle_arrays, segment_free
+from ._geometry import bounds_array, clearance_gradient, obstacle_arrays, segment_free
 
 STOP_REASONS = ("goal", "iteration_cap", "local_minimum", "oscillation", "collision", "left_map")
 
@@ -220,8 +220,7 @@ class APF(Planner):
         m = problem.map
         s = self.settings
         circles, rects = obstacle_arrays(m)
-        b = m.bounds
-        bounds = np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
+        bounds = bounds_array(m)
         pts, status, steps, walks = apf_run(float(m.start[0]), float(m.start[1]), float(m.goal[0]), float(m.goal[1]),
                                      circles, rects, bounds, s["step"], s["k_att"], s["k_rep"], s["rho0"],
                                      s["goal_exponent"], s["max_iterations"], s["force_tol"],

@@ -72,7 +72,7 @@ from rp2b.problem import Problem
 from rp2b.registry import register, register_variant
 
 from ._dwa_local import TABLE1, clearance_grid, lattice, score_samples, wavefront
-from ._geometry import obstacle_arrays, segment_free
+from ._geometry import bounds_array, obstacle_arrays, segment_free
 from ._gridsearch import search_grid
 
 STOP_REASONS = ("goal", "goal_blocked", "no_valid_trajectory", "iteration_cap", "collision", "no_global_plan")
@@ -183,7 +183,7 @@ class DWA(Planner):
         s = self.settings
         circles, rects = obstacle_arrays(m)
         b = m.bounds
-        bounds = np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
+        bounds = bounds_array(m)
         res = s["costmap_resolution"]
         nx = int(math.ceil((b.xmax - b.xmin) / res - 1e-9))
         ny = int(math.ceil((b.ymax - b.ymin) / res - 1e-9))

@@ -479,6 +479,17 @@ def _tell_ws(W: np.ndarray, L: np.ndarray, cost: np.ndarray) -> int:
     return _tell(f, Y, w, m, ps, pc, C, B, D, BDT, p, s, hist, sb, sm)
 
 
+def restart_or_finish(planner) -> None:
+    """After a stop criterion: a fresh strategy with the same settings (counted in ``info``) when the
+    ``restart`` setting allows, else the end of the run. Shared with CMAES-cma."""
+    if not planner.settings["restart"]:
+        planner.done = True
+        return
+    planner.restarts += 1
+    planner.info["restarts"] = planner.restarts
+    planner._new_es()
+
+
 @register
 class CMAES(AskTellPlanner):
     """CMA-ES (Hansen & Ostermeier 2001), compiled (the module docstring); ``None`` settings
@@ -562,9 +573,4 @@ class CMAES(AskTellPlanner):
             reason = STOP_NAMES[code - 1]
             self.info["stops"][reason] = self.info["stops"].get(reason, 0) + 1
             self.stop_reason = reason
-            if not self.settings["restart"]:
-                self.done = True
-                return
-            self.restarts += 1
-            self.info["restarts"] = self.restarts
-            self._new_es()
+            restart_or_finish(self)

@@ -40,7 +40,7 @@ from rp2b.problem import Problem
 from rp2b.registry import register
 
 from ._common import clip
-from .cmaes import CMAES_CHOICES, CMAES_DEFAULTS, LinQuadBox, cmaes_parameters
+from .cmaes import CMAES_CHOICES, CMAES_DEFAULTS, LinQuadBox, cmaes_parameters, restart_or_finish
 
 __all__ = ["CMAESCma"]
 
@@ -115,9 +115,4 @@ class CMAESCma(AskTellPlanner):
             self.es.tell(self._geno, np.asarray(f, dtype=float).tolist())
             stop = self.es.stop()
         if stop:
-            if not self.settings["restart"]:
-                self.done = True
-                return
-            self.restarts += 1
-            self.info["restarts"] = self.restarts
-            self._new_es()
+            restart_or_finish(self)
