@@ -157,6 +157,13 @@ def main(args) -> int:
     from stats.tidy import read_runs
     runs = read_runs(args.runs)
     pl = pd.concat([read_runs(p) for p in args.paper_like]) if args.paper_like else None
+    if pl is None and "study" in runs and (runs["study"] == "fidelity").any():
+        # the experiment's own fidelity study (config studies.fidelity): its paper-like readings
+        from rp2b.registry import REGISTRY, load_all
+        load_all()
+        like = [n for n, c in REGISTRY.items() if "paper-like" in c.studies]
+        pl = runs[(runs["study"] == "fidelity") & runs["variant"].isin(like)]
+        pl = pl if len(pl) else None
     write_paper_run(runs, args.out, pl, note=args.note or "")
     print(f"{args.out}: tables.md, table2.csv, table4.csv, tau.csv, table3.csv, medians.csv, summary.json")
     return 0
@@ -166,5 +173,6 @@ def add_arguments(sp) -> None:
     sp.add_argument("runs", help="the experiment's tidy table (runs.parquet)")
     sp.add_argument("--out", required=True)
     sp.add_argument("--paper-like", nargs="*", default=[],
-                    help="tidy tables of the paper-like variants (python -m report fidelity run ... --config)")
+                    help="tidy tables of the paper-like variants (default: the experiment's own fidelity "
+                         "study's paper-like readings, if it ran one)")
     sp.add_argument("--note", help="a sentence for the page's header (the commit, the machine)")
