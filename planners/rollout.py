@@ -33,6 +33,43 @@ def step(cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
     return jx, jy, MOVED
 
 
+@numba.njit(cache=True, inline="always")
+def _argmax(q):  # pragma: no cover - compiled
+    """The first index of the largest value."""
+    best = 0
+    for b in range(1, q.shape[0]):
+        if q[b] > q[best]:
+            best = b
+    return best
+
+
+@numba.njit(cache=True, inline="always")
+def _advance(out, n, cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
+    """Action ``a``'s move (:func:`step`), the new cell appended to ``out`` when the robot moved (not
+    when it reached the goal or the move was refused). Returns (cx, cy, n, outcome)."""
+    cx, cy, outcome = step(cx, cy, a, steps, goal, occ)
+    if outcome == MOVED:
+        out[n, 0] = cx
+        out[n, 1] = cy
+        n += 1
+    return cx, cy, n, outcome
+
+
+@numba.njit(cache=True, inline="always")
+def _fresh_advance(out, n, cx, cy, b, steps, goal, seen, stamp):  # pragma: no cover - compiled
+    """Action ``b``'s move in a rollout that never re-enters a cell: the new cell is marked seen and
+    appended to ``out``, unless it is the goal. Returns (cx, cy, n, reached the goal)."""
+    cx += steps[b, 0]
+    cy += steps[b, 1]
+    if cx == goal[0] and cy == goal[1]:
+        return cx, cy, n, True
+    seen[cy, cx] = stamp
+    out[n, 0] = cx
+    out[n, 1] = cy
+    n += 1
+    return cx, cy, n, False
+
+
 @numba.njit(cache=True)
 def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover - compiled
     """Algorithm 3: argmax-Q moves from ``start`` for at most ``max_steps`` steps.
@@ -41,25 +78,13 @@ def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover -
     unchanged. Returns (cells visited after the start, excluding the goal;
     count; reached goal).
     """
-    na = Q.shape[2]
     out = np.empty((max_steps, 2), np.int64)
     cx, cy = start[0], start[1]
     n = 0
     for _ in range(max_steps):
-        best = 0
-        bv = Q[cy, cx, 0]
-        for b in range(1, na):
-            if Q[cy, cx, b] > bv:
-                bv = Q[cy, cx, b]
-                best = b
-        cx, cy, outcome = step(cx, cy, best, steps, goal, occ)
+        cx, cy, n, outcome = _advance(out, n, cx, cy, _argmax(Q[cy, cx]), steps, goal, occ)
         if outcome == AT_GOAL:
             return out, n, True
-        if outcome == REFUSED:
-            continue
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
     return out, n, False
 
 
@@ -99,14 +124,9 @@ def greedy_rollout_fresh(Q, blocked, start, goal, steps, max_steps, seen, stamp)
         b = _fresh_action(Q[cy, cx], cx, cy, steps, goal, blocked, seen, stamp)
         if b < 0:
             return out, n, False
-        cx += steps[b, 0]
-        cy += steps[b, 1]
-        if cx == goal[0] and cy == goal[1]:
+        cx, cy, n, hit = _fresh_advance(out, n, cx, cy, b, steps, goal, seen, stamp)
+        if hit:
             return out, n, True
-        seen[cy, cx] = stamp
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
     return out, n, False
 
 
@@ -197,22 +217,11 @@ def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, s
             b = _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp)
             if b < 0:
                 return out, n, False
-            cx += steps[b, 0]
-            cy += steps[b, 1]
-            if cx == goal[0] and cy == goal[1]:
+            cx, cy, n, hit = _fresh_advance(out, n, cx, cy, b, steps, goal, seen, stamp)
+            if hit:
                 return out, n, True
-            seen[cy, cx] = stamp
         else:
-            best = 0
-            for b in range(1, na):
-                if q[b] > q[best]:
-                    best = b
-            cx, cy, outcome = step(cx, cy, best, steps, goal, blocked)
+            cx, cy, n, outcome = _advance(out, n, cx, cy, _argmax(q), steps, goal, blocked)
             if outcome == AT_GOAL:
                 return out, n, True
-            if outcome == REFUSED:
-                continue
-        out[n, 0] = cx
-        out[n, 1] = cy
-        n += 1
     return out, n, False

@@ -358,6 +358,8 @@ def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
             x1 = rects[e, 1]
             y0 = rects[e, 2]
             y1 = rects[e, 3]
+            # segment_hits_rect's test written branch-free, so that this hot loop vectorises (the
+            # same products, so the same decisions)
             both = (x0 < ax) & (ax < x1) & (y0 < ay) & (ay < y1) & (x0 < ex) & (ex < x1) & (y0 < ey) & (ey < y1)
             dx = ex - ax
             dy = ey - ay
@@ -528,6 +530,15 @@ def _block_scratch(P, k, ns):
 
 
 @njit(cache=True)
+def _spline_setup(t, P, k, ns):
+    """The factors of the spline system at the parameters t (:func:`spline_factors`) and the block
+    size and scratch (:func:`_block_scratch`): what a block loop over P paths of k points needs."""
+    dx, w, dia, sup, r0, rn = spline_factors(t)
+    B, F, dv, R, C0, C1, T, Qs = _block_scratch(P, k, ns)
+    return dx, w, dia, sup, r0, rn, B, F, dv, R, C0, C1, T, Qs
+
+
+@njit(cache=True)
 def _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, dv, R, C0, C1, T, Qs):
     """Spline samples of paths p0 .. p0+pb-1 of X into Qs[q, dim, j] (k >= 4).
 
@@ -651,8 +662,7 @@ def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, b
             violation[p] = V
             cost[p] = L * (1.0 + beta * V)
         return
-    dx, w, dia, sup, r0, rn = spline_factors(t)
-    B, F, dv, R, C0, C1, T, Qs = _block_scratch(P, k, ns)
+    dx, w, dia, sup, r0, rn, B, F, dv, R, C0, C1, T, Qs = _spline_setup(t, P, k, ns)
     for p0 in range(0, P, B):
         pb = min(B, P - p0)
         _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, dv, R, C0, C1, T, Qs)
@@ -729,8 +739,7 @@ def batch_spline_samples(X, start, goal, t, s, seg, loc, out):
             _load_waypoints(Pf, X, p)
             spline_samples(Pf, t, s, seg, loc, out[p], coef, work)
         return
-    dx, w, dia, sup, r0, rn = spline_factors(t)
-    B, F, dv, R, C0, C1, T, Qs = _block_scratch(P, k, ns)
+    dx, w, dia, sup, r0, rn, B, F, dv, R, C0, C1, T, Qs = _spline_setup(t, P, k, ns)
     for p0 in range(0, P, B):
         pb = min(B, P - p0)
         _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, dv, R, C0, C1, T, Qs)
