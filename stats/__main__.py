@@ -75,7 +75,8 @@ def main(argv=None) -> int:
         write_reference(ref, out, f"Anytime reference values: per map the best final cost of the main-study runs of "
                                   f"{'the planners ' + args.planners if planners else 'every planner'} in {args.runs}\n"
                                   f"(experiment {exp}, {n:g} runs per planner and map). Made with: "
-                                  f"python -m stats anytime-reference {args.runs}")
+                                  f"python -m stats anytime-reference {args.runs}"
+                                  + (f" --planners {args.planners}" if planners else ""))
         print(f"{out}: reference values of {len(ref)} maps")
         return 0
     if args.cmd == "synthetic":
