@@ -88,8 +88,12 @@ def main(argv=None) -> int:
     ap.add_argument("--json", default=None, help="also write the measurements to this file")
     a = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    import torch
-    torch.set_num_threads(1)
+    try:                        # one thread for the literal DQSMODE's network, where torch is installed
+        import torch
+    except ImportError:
+        pass
+    else:
+        torch.set_num_threads(1)
     from rp2b.maps import builtin_maps
     maps = list(builtin_maps()) if a.all_maps else a.maps
     planners = ["MODE"] + [p for p in a.planners if p != "MODE"]
