@@ -43,13 +43,16 @@ def defaults() -> dict:
     return yaml.safe_load(resources.files("rp2b").joinpath("data", "experiment_defaults.yaml").read_text())
 
 
-def _lay_over(base: dict, top: dict) -> dict:
+def _lay_over(base: dict, top: dict, where: str = "") -> dict:
     out = copy.deepcopy(base)
     for k, v in top.items():
         if v is None:
+            if k in out and not isinstance(out[k], dict):
+                raise ConfigError(f"config key '{where}{k}': null removes a mapping (a suite, a study), "
+                                  f"not a value; give a value (the default is {out[k]!r})")
             out.pop(k, None)
         elif isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _lay_over(out[k], v)
+            out[k] = _lay_over(out[k], v, f"{where}{k}.")
         else:
             out[k] = copy.deepcopy(v)
     return out
@@ -256,8 +259,10 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                             warm_start=True))
 
     rl = studies.get("rl") or {}
+    rl_names: list[str] = []
     if rl.get("enabled"):
-        jobs.extend(_rl_jobs(rl, registered, list(pool), overrides, per_job))
+        rl_jobs, rl_names = _rl_jobs(rl, registered, list(pool), overrides)
+        jobs.extend(rl_jobs)
     fid = studies.get("fidelity") or {}
     readings: dict[str, str] = {}
     if fid.get("enabled"):
@@ -297,15 +302,14 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                 suite["algorithms"] = suite["algorithms"] + extra
     if rl.get("enabled"):
         warm = studies.get("warm_start") or {}
-        suites["rl_study"] = {"reference": _planner(rl.get("reference", "MODE"), registered, "studies.rl.reference"),
-                              "configurations": [_planner(c, registered, "studies.rl.configurations")
-                                                 for c in rl["configurations"]],
+        suites["rl_study"] = {"reference": _planner(rl["reference"], registered, "studies.rl.reference"),
+                              "configurations": rl_names,
                               "figure_maps": list(rl.get("figure_maps") or []),
                               "warm_planner": (_planner(warm.get("planner", "DQSMODE"), registered,
                                                         "studies.warm_start.planner")
                                                if warm.get("enabled") else None)}
     if readings:
-        suites["fidelity"] = {"suite": fid.get("suite", "metaheuristics"), "readings": readings,
+        suites["fidelity"] = {"suite": fid["suite"], "readings": readings,
                               "combination": [n for n in readings if "paper-like" in REGISTRY[n].studies]}
     report = dict(config.get("report") or {})
     if isinstance(report.get("violin_exclude"), list):
@@ -317,14 +321,15 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                       suites=suites, maps_file=maps_file, plugins=plugins)
 
 
-def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, per_job: int) -> list[Job]:
+def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict) -> tuple[list[Job], list[str]]:
     """Jobs of the ``rl`` study: every configuration, a registered planner or variant named in
     ``configurations``, on the same maps and seeds (common random numbers, seeds from
     :data:`RL_SEED_KEY`). A single-setting ablation (``"rl-ablation"`` in its ``studies``) runs as
     the planner it varies with its setting changed, so its records name that planner, and on the
-    ``ablations`` maps and runs (default: the study's)."""
+    ``ablations`` maps and runs (default: the study's). Returns the jobs and the configurations'
+    registered names. The study's keys are there (:func:`with_defaults`)."""
     from .registry import REGISTRY
-    rmaps = _names(rl.get("maps", "all"), pool, "studies.rl.maps")
+    rmaps = _names(rl["maps"], pool, "studies.rl.maps")
     names = [_planner(c, registered, "studies.rl.configurations") for c in rl.get("configurations") or []]
     if not names:
         raise ConfigError("config key 'studies.rl.configurations': expected a non-empty list of registered names")
@@ -335,16 +340,16 @@ def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, 
                           f"the study's: {', '.join(tagged)}; or any registered planner (python -m rp2b planners)")
     if len(set(names)) != len(names):
         raise ConfigError(f"config key 'studies.rl.configurations': a name is given twice ({', '.join(names)})")
-    ref = _planner(rl.get("reference", "MODE"), registered, "studies.rl.reference")
+    ref = _planner(rl["reference"], registered, "studies.rl.reference")
     if ref not in names:
-        raise ConfigError(f"config key 'studies.rl.reference': {rl.get('reference', 'MODE')!r} is not one of the "
+        raise ConfigError(f"config key 'studies.rl.reference': {rl['reference']!r} is not one of the "
                           f"configurations ({', '.join(names)})")
     abl = dict(rl.get("ablations") or {})
     unknown = sorted(set(abl) - {"maps", "runs"})
     if unknown:
         raise ConfigError(f"config key 'studies.rl.ablations': unknown key(s) {', '.join(unknown)}; allowed: maps, runs")
     amaps = _names(abl["maps"], rmaps, "studies.rl.ablations.maps") if "maps" in abl else rmaps
-    aruns = int(abl.get("runs", rl.get("runs", 3)))
+    aruns = int(abl.get("runs", rl["runs"]))
     jobs, slugs = [], {}
     for name in names:
         cls = REGISTRY[name]
@@ -359,18 +364,18 @@ def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict, 
                               f"same file name {job.variant_slug!r}")
         # the ablations may run on a subset of the maps and the first of the runs; the seeds stay
         # common: run i of map m has the same seed in every configuration
-        cmaps, cruns = (amaps, aruns) if ablation else (rmaps, int(rl.get("runs", 3)))
-        for chunk, part in _chunks(cmaps, int(rl.get("maps_per_job", per_job))):
+        cmaps, cruns = (amaps, aruns) if ablation else (rmaps, int(rl["runs"]))
+        for chunk, part in _chunks(cmaps, int(rl["maps_per_job"])):
             jobs.append(Job("rl", p, slug(p), chunk, part, f"0-{cruns - 1}", s, variant=name,
                             seed_key=RL_SEED_KEY))
-    return jobs
+    return jobs, names
 
 
 def _fidelity_readings(fid: dict, registered: list[str]) -> dict[str, str]:
     """{reading: the planner it varies} of the fidelity study: 'paper-like' (the readings that make up
     the paper-like combination), 'all' (every registered reading) or a list of registered variants."""
     from .registry import REGISTRY
-    want = fid.get("readings", "paper-like")
+    want = fid["readings"]
     if want in ("paper-like", "all"):
         names = [n for n in registered if ("paper-like" if want == "paper-like" else "fidelity") in REGISTRY[n].studies]
     elif isinstance(want, list):

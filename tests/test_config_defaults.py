@@ -87,3 +87,8 @@ def test_every_experiment_config_is_validated_alone_by_snakemake():
     assert "run_job" in r.stdout
     full = resolve(yaml.safe_load((ROOT / "config/full.yaml").read_text()))
     assert {j.study for j in full.jobs} == {"main", "fidelity"}      # the other studies: off by default
+
+
+def test_null_removes_a_mapping_not_a_value():
+    with pytest.raises(ConfigError, match=r"'studies\.rl\.runs': null removes a mapping"):
+        resolve({**MINIMAL, "studies": {"rl": {"enabled": True, "runs": None}}})
