@@ -33,6 +33,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
+from rp2b.aggregate import median_run as _median_run  # noqa: E402
 from stats.suites import load_suites, resolve_names, suite_definitions  # noqa: E402
 from stats.tidy import main_runs, map_order, trace_at  # noqa: E402
 
@@ -199,14 +200,6 @@ def convergence(runs: pd.DataFrame, map_id: str, algorithms, path: Path) -> Path
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     return _save(fig, path)
-
-
-def _median_run(g: pd.DataFrame):
-    g = g[np.isfinite(g["cost"]) & g["path_x"].map(_has_trace)]
-    if not len(g):
-        return None
-    g = g.sort_values("cost", kind="stable")
-    return g.iloc[(len(g) - 1) // 2]
 
 
 def paths(runs: pd.DataFrame, map_id: str, algorithms, path: Path) -> Path | None:

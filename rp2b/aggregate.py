@@ -14,7 +14,8 @@ from typing import Iterable
 
 import pandas as pd
 
-__all__ = ["records_to_frame", "aggregate_files", "read_job_output", "JobOutputError", "SCALAR_COLUMNS"]
+__all__ = ["records_to_frame", "aggregate_files", "read_job_output", "JobOutputError", "SCALAR_COLUMNS",
+           "median_run"]
 
 SCALAR_COLUMNS = [
     "experiment", "study", "variant", "run", "planner", "family", "kind", "map", "category", "seed",
@@ -39,6 +40,18 @@ def _row(rec: dict) -> dict:
     row["path_x"] = [float(p[0]) for p in path]
     row["path_y"] = [float(p[1]) for p in path]
     return row
+
+
+def median_run(g: pd.DataFrame):
+    """The run of ``g`` (rows of one planner on one map) whose cost is the median among the runs
+    with a finite cost and a path (the lower median for an even count; ties in the order of ``g``),
+    or None: the run the path figures draw, and whose path an archive keeps."""
+    import numpy as np
+    g = g[np.isfinite(g["cost"].to_numpy(dtype=float)) & g["path_x"].map(lambda v: v is not None and len(v) > 0)]
+    if not len(g):
+        return None
+    g = g.sort_values("cost", kind="stable")
+    return g.iloc[(len(g) - 1) // 2]
 
 
 def records_to_frame(records: Iterable[dict]) -> pd.DataFrame:
@@ -109,14 +122,53 @@ def read_job_output(path: str | Path) -> list[dict]:
     return records
 
 
-def aggregate_files(files: Iterable[str | Path], out: str | Path) -> pd.DataFrame:
-    records: list[dict] = []
-    for f in files:
-        records.extend(read_job_output(f))
-    df = records_to_frame(records)
+def aggregate_files(files: Iterable[str | Path], out: str | Path, plan: str | Path | None = None) -> pd.DataFrame:
+    """The job outputs ``files`` as one table written to ``out``. With a reuse ``plan`` (the JSON of
+    :meth:`rp2b.archive.ReusePlan.to_dict`) whose jobs come partly from an archive, every job in the
+    plan's order: the archive's rows of an archived job, the records of a job that ran (its output
+    among ``files``, found by its key)."""
+    files = [Path(f) for f in files]
+    spec = json.loads(Path(plan).read_text()) if plan else None
+    if spec and spec.get("archive") and any(j["source"] == "archive" for j in spec["jobs"]):
+        df = _with_archive(files, spec)
+    else:
+        records: list[dict] = []
+        for f in files:
+            records.extend(read_job_output(f))
+        df = records_to_frame(records)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
     df.to_parquet(tmp, index=False)
     tmp.replace(out)
     return df
+
+
+def _with_archive(files: list[Path], spec: dict) -> pd.DataFrame:
+    from .archive import archive_rows, load_archive
+    from .pipeline import Job
+    archive = load_archive(spec["archive"])
+    if archive.manifest["runs_sha256"] != spec["runs_sha256"]:
+        from .archive import ArchiveError
+        raise ArchiveError(archive.runs_path, "changed since the experiment's jobs were planned; run the "
+                                              "pipeline again to plan them anew")
+    arch = archive.runs()
+    by_key = {}
+    for f in files:
+        parts = f.with_suffix("").parts
+        if "jobs" in parts:
+            i = len(parts) - 1 - parts[::-1].index("jobs")
+            by_key["/".join(parts[i + 1:])] = f
+    pieces = []
+    for j in spec["jobs"]:
+        job = Job(j["study"], j["planner"], "", "", j["maps"], j["runs"], {}, variant=j["variant"],
+                  warm_start=j["warm_start"], seed_key=j["seed_key"])
+        if j["source"] == "archive":
+            pieces.append(archive_rows(arch, job, int(spec["base_seed"]), where=archive.runs_path))
+        elif j["key"] in by_key:
+            pieces.append(records_to_frame(read_job_output(by_key[j["key"]])))
+        else:
+            raise JobOutputError(j["key"], "no job output given for this job of the plan")
+    pieces = [p for p in pieces if len(p)]
+    df = pd.concat(pieces, ignore_index=True) if pieces else records_to_frame([])
+    return df[[c for c in arch.columns if c in df.columns] + [c for c in df.columns if c not in arch.columns]]

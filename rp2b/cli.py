@@ -184,14 +184,20 @@ def cmd_run_job(args) -> int:
 
 def cmd_aggregate(args) -> int:
     from .aggregate import JobOutputError, aggregate_files
+    from .archive import ArchiveError
     try:
-        df = aggregate_files(args.jobs, args.out)
-    except JobOutputError as e:
+        df = aggregate_files(args.jobs, args.out, plan=args.plan)
+    except (JobOutputError, ArchiveError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     failed = int((df["status"] != "ok").sum()) if len(df) else 0
     print(f"{args.out}: {len(df)} runs ({failed} failed)")
     return 0
+
+
+def cmd_archive(args) -> int:
+    from .archive import main as archive_main
+    return archive_main(args)
 
 
 def cmd_estimate(args) -> int:
@@ -275,7 +281,11 @@ def build_parser() -> argparse.ArgumentParser:
     add_arguments(sp)
     sp = sub.add_parser("aggregate", help="job outputs -> one tidy Parquet table")
     sp.add_argument("out")
-    sp.add_argument("jobs", nargs="+")
+    sp.add_argument("jobs", nargs="*")
+    sp.add_argument("--plan", help="the experiment's reuse plan (reused.json): jobs taken from a reference archive")
+    sp = sub.add_parser("archive", help="make, check or show an archive of an experiment's runs")
+    from .archive import add_arguments as archive_arguments
+    archive_arguments(sp)
     sp = sub.add_parser("estimate", help="an experiment's jobs, runs and expected time on this machine")
     sp.add_argument("config", nargs="?", help="the experiment (config/NAME.yaml)")
     sp.add_argument("--cores", type=int, default=2, help="cores the jobs run on (default 2)")
@@ -305,7 +315,7 @@ def _run(argv) -> tuple[str, int]:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     handlers = {"maps": cmd_maps, "show": cmd_show, "gallery": cmd_gallery, "evaluate": cmd_evaluate,
                 "planners": cmd_planners, "run": cmd_run, "run-job": cmd_run_job,
-                "aggregate": cmd_aggregate, "estimate": cmd_estimate}
+                "aggregate": cmd_aggregate, "estimate": cmd_estimate, "archive": cmd_archive}
     try:
         if args.command == "bench":
             return args.command, cmd_bench(args, rest)

@@ -70,6 +70,7 @@ class Estimate:
     jobs: int
     runs: int
     runs_done: int
+    runs_archived: int = 0                         # of runs_done: taken from the reference archive
     work_s: dict = field(default_factory=dict)     # study -> CPU seconds of the runs still to do
     startup_s: float = 0.0
     missing: list = field(default_factory=list)    # (planner, map) the table lacks
@@ -84,8 +85,11 @@ class Estimate:
     def summary(self, cores: int, source: str = "") -> str:
         studies = ", ".join(f"{k} {v / 3600:.2f}" for k, v in self.work_s.items())
         done = f"; {self.runs_done} of {self.runs} runs already done" if self.runs_done else ""
+        if self.runs_archived:
+            done += f" ({self.runs_archived} of them from the reference archive)"
         lines = [f"{self.jobs} jobs, {self.runs} runs{done}",
-                 f"estimated work {self.cpu_s / 3600:.1f} CPU h ({studies}; start-up {self.startup_s / 3600:.2f}): "
+                 f"estimated work {self.cpu_s / 3600:.1f} CPU h ({studies + '; ' if studies else ''}"
+                 f"start-up {self.startup_s / 3600:.2f}): "
                  f"about {_hours(self.wall_s(cores))} wall on {cores} core{'s' if cores != 1 else ''}"]
         if source:
             lines.append(f"(per-run times: {source})")
@@ -171,6 +175,11 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
         per_map_runs = (hi - lo + 1) * (2 if job.warm_start else 1)
         total = per_map_runs * len(job.maps)
         done = 0
+        if exp.reused(job.key):      # taken from the reference archive: nothing to run
+            est.runs += total
+            est.runs_done += total
+            est.runs_archived += total
+            continue
         if results is not None:
             middle = job.variant_slug if job.study in VARIANT_STUDIES else job.slug
             done = runs_done(job, Path(results) / "runs" / job.study / middle)

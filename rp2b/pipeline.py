@@ -10,6 +10,7 @@ allowed values.
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import math
 import numbers
@@ -22,7 +23,7 @@ from typing import Any
 from .maps import MapError, builtin_maps, load_maps
 
 __all__ = ["ConfigError", "Job", "Experiment", "resolve", "slug", "variant_label", "write_suites",
-           "job_command_args", "defaults", "with_defaults"]
+           "job_command_args", "defaults", "with_defaults", "write_reuse_plan"]
 
 
 class ConfigError(ValueError):
@@ -109,6 +110,17 @@ class Experiment:
     suites: dict
     maps_file: str | None = None
     plugins: list[str] = field(default_factory=list)
+    #: the folder relative paths of the config (maps_file) are read from
+    base_dir: str = "."
+    #: digest of the config with its defaults (an archive's manifest names it)
+    config_digest: str = ""
+    #: which jobs come from the config's ``reference_archive`` (:class:`rp2b.archive.ReusePlan`),
+    #: None without one
+    reuse: Any = None
+
+    def reused(self, key: str) -> bool:
+        """Whether the job ``key`` takes its runs from the reference archive."""
+        return self.reuse is not None and key in set(self.reuse.reused)
 
     def job(self, key: str) -> Job:
         for j in self.jobs:
@@ -178,6 +190,8 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     Keys the config leaves out take their value from :func:`defaults`."""
     from .registry import REGISTRY, load_all
     config = with_defaults(config)
+    archive_cfg = _archive_config(config.pop("reference_archive", None), base_dir)
+    config_digest = hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()[:16]
     plugins = list(config.get("plugins") or [])
     try:
         load_all(extra=plugins)
@@ -199,6 +213,12 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     excluded = _names(_planners(config.get("exclude_planners") or [], registered, "exclude_planners"),
                       registered, "exclude_planners")
     planners = [p for p in planners if p not in excluded]
+    if archive_cfg and archive_cfg["only"]:
+        only = _names(_planners(archive_cfg["only"], registered, "reference_archive.only"), registered,
+                      "reference_archive.only")
+        archive_cfg["only"] = only
+        # a planner named there that 'all' leaves out (registered by name only) joins the main study
+        planners += [p for p in only if p not in planners and not REGISTRY[p].variant_of]
     maps = _names(config.get("maps", "all"), list(pool), "maps")
     runs = int(config.get("runs", 1))
     budget_scale = config.get("budget_scale", 1.0)
@@ -315,10 +335,54 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     if isinstance(report.get("violin_exclude"), list):
         report["violin_exclude"] = _planners(report["violin_exclude"], registered, "report.violin_exclude")
     suites.update({k: v for k, v in report.items()})
-    return Experiment(name=str(config.get("experiment", "experiment")), planners=planners, maps=maps,
-                      jobs=jobs, budget_scale=float(budget_scale),
-                      base_seed=int(config.get("base_seed", 0)), cost=dict(config.get("cost") or {}),
-                      suites=suites, maps_file=maps_file, plugins=plugins)
+    exp = Experiment(name=str(config.get("experiment", "experiment")), planners=planners, maps=maps,
+                     jobs=jobs, budget_scale=float(budget_scale),
+                     base_seed=int(config.get("base_seed", 0)), cost=dict(config.get("cost") or {}),
+                     suites=suites, maps_file=maps_file, plugins=plugins, config_digest=config_digest,
+                     base_dir=str(base_dir))
+    if archive_cfg:
+        _plan_reuse(exp, archive_cfg)
+    return exp
+
+
+def _archive_config(value: Any, base_dir: str | Path) -> dict | None:
+    """``reference_archive``: a folder, or {path, only, any_cpu}."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        value = {"path": value}
+    if not isinstance(value, dict) or not isinstance(value.get("path"), str):
+        raise ConfigError(f"config key 'reference_archive': expected an archive folder or {{path: FOLDER, "
+                          f"only: [PLANNER, ...], any_cpu: BOOL}}, got {value!r}")
+    unknown = sorted(set(value) - {"path", "only", "any_cpu"})
+    if unknown:
+        raise ConfigError(f"config key 'reference_archive': unknown key(s) {', '.join(unknown)}; "
+                          "allowed: path, only, any_cpu")
+    only = value.get("only") or []
+    if isinstance(only, str):
+        only = [s for s in only.split(",") if s.strip()]
+    return {"path": str(Path(base_dir) / value["path"]), "only": list(only), "any_cpu": bool(value.get("any_cpu"))}
+
+
+def _plan_reuse(exp: Experiment, cfg: dict) -> None:
+    """Mark the jobs ``exp`` takes from the archive; with ``only``, every other job must be one."""
+    from .archive import ArchiveError, load_archive, plan_reuse
+    try:
+        archive = load_archive(cfg["path"])
+        exp.reuse = plan_reuse(exp, archive, any_cpu=cfg["any_cpu"])
+    except ArchiveError as e:
+        raise ConfigError(f"config key 'reference_archive': {e}") from None
+    if cfg["only"]:
+        only = set(cfg["only"])
+        stray = {k: why for k, why in exp.reuse.reasons.items()
+                 if exp.job(k).planner not in only and exp.job(k).variant not in only}
+        if stray:
+            lines = [f"{k}: {why}" for k, why in list(stray.items())[:10]]
+            more = f" (and {len(stray) - 10} more)" if len(stray) > 10 else ""
+            raise ConfigError("config key 'reference_archive.only': these jobs would have to run, but only "
+                              f"{', '.join(sorted(only))} may: " + "; ".join(lines) + more
+                              + ". Leave out 'only' to run them too, or make the archive again "
+                              "(docs/architecture.md, the run archive)")
 
 
 def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict) -> tuple[list[Job], list[str]]:
@@ -395,6 +459,15 @@ def write_suites(exp: Experiment, path: str | Path) -> None:
     """The statistics' suite definitions (``python -m stats all --suites``)."""
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text(json.dumps(exp.suites, indent=1, sort_keys=True))
+
+
+def write_reuse_plan(exp: Experiment, path: str | Path) -> None:
+    """The aggregation's plan (``reused.json``): every job in order, from the reference archive or
+    run (:meth:`rp2b.archive.ReusePlan.to_dict`); no archive: every job runs."""
+    from .archive import ReusePlan
+    plan = exp.reuse if exp.reuse is not None else ReusePlan()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(plan.to_dict(exp), indent=1, sort_keys=True))
 
 
 def job_command_args(exp: Experiment, job: Job) -> list[str]:

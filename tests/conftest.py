@@ -26,21 +26,7 @@ NO_TORCH = "torch is not installed (RP2B_NO_TORCH=1 set-up): DQSMODE-literal's n
 needs_torch = pytest.mark.skipif(not HAVE_TORCH, reason=NO_TORCH)
 
 
-def cpu_kind() -> str:
-    """"x86-64-v4" on a CPU with AVX-512 (the one the first records were written on), "x86-64-v3"
-    on one with AVX2 but not AVX-512, else "other". numpy's and OpenBLAS's SIMD code paths, torch's
-    CPU kernels and the vectorised math of the compiled kernels round differently between these
-    kinds, and a search carries a last-bit difference on, so a seeded run is bit-identical on one
-    kind of CPU, not across kinds (docs/architecture.md)."""
-    try:
-        from numpy._core._multiarray_umath import __cpu_features__ as f
-    except ImportError:  # pragma: no cover
-        return "other"
-    if f.get("AVX512F") and f.get("AVX512_SKX"):
-        return "x86-64-v4"
-    if f.get("AVX2") and f.get("FMA3"):
-        return "x86-64-v3"
-    return "other"
+from rp2b.fingerprint import cpu_kind  # noqa: E402,F401  (the CPU kinds records are written for)
 
 
 def records_file(name: str) -> Path:

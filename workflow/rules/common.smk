@@ -3,10 +3,11 @@
 import hashlib
 import json
 import shlex
+import sys
 
 from snakemake.utils import validate
 
-from rp2b.pipeline import ConfigError, job_command_args, resolve, write_suites
+from rp2b.pipeline import ConfigError, job_command_args, resolve, write_reuse_plan, write_suites
 
 
 validate(config, schema="../schemas/config.schema.yaml")
@@ -15,6 +16,10 @@ try:
     EXP = resolve(config, base_dir=workflow.basedir)
 except ConfigError as e:
     raise WorkflowError(f"invalid configuration: {e}")
+
+if EXP.reuse is not None:
+    # which jobs the reference archive holds, and why the others run
+    print(EXP.reuse.summary(EXP), file=sys.stderr)
 
 OUT = f"results/{EXP.name}"
 LOGS = f"logs/{EXP.name}"
@@ -28,8 +33,21 @@ wildcard_constraints:
 
 
 def job_outputs(study=None):
+    """The outputs of the jobs that run (not those taken from a reference archive)."""
     keys = EXP.job_keys(study)
-    return [f"{OUT}/jobs/{k}.json" for k in keys]
+    return [f"{OUT}/jobs/{k}.json" for k in keys if not EXP.reused(k)]
+
+
+def archive_inputs():
+    """The reference archive's files, when the experiment takes jobs from one."""
+    if EXP.reuse is None or not EXP.reuse.reused:
+        return []
+    return [f"{EXP.reuse.archive}/manifest.json", f"{EXP.reuse.archive}/runs.parquet"]
+
+
+def reuse_digest():
+    return hashlib.sha256(json.dumps(EXP.reuse.to_dict(EXP) if EXP.reuse else None, sort_keys=True)
+                          .encode()).hexdigest()[:16]
 
 
 def job_args(wildcards):

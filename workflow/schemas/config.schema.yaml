@@ -30,6 +30,20 @@ properties:
       - type: object
         additionalProperties: {type: integer, minimum: 1}
   plugins: {type: array, items: {type: string}, description: "extra Python modules that register planners"}
+  reference_archive:
+    description: "an archive of an earlier experiment's runs (python -m rp2b archive make): the jobs whose configuration, code and software match it take their runs from it, the others run (docs/architecture.md, the run archive). A folder, or {path: FOLDER, only: [PLANNER, ...] (every other job must come from the archive), any_cpu: true (take runs made on another kind of CPU)}"
+    oneOf:
+      - {type: string}
+      - type: object
+        additionalProperties: false
+        required: [path]
+        properties:
+          path: {type: string}
+          only:
+            oneOf:
+              - {type: array, items: {type: string}}
+              - {type: string}
+          any_cpu: {type: boolean}
   cost:
     type: object
     additionalProperties: false
