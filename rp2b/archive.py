@@ -5,9 +5,10 @@ finished experiment stay valid as long as the code each planner runs, its settin
 under it are the same. An archive keeps them (docs/architecture.md, "The run archive"):
 
 - ``runs.parquet``: the experiment's tidy table (:mod:`rp2b.aggregate`), every run, with its final
-  cost, length, violation, success, budget, FEs, iterations, wall time, seed, settings and its
-  convergence trace on the budget grid; the path only of the run whose cost is the median of its
-  (study, variant, planner, map), the one the path figures draw (:func:`rp2b.aggregate.median_run`).
+  cost, length, violation, success, budget, FEs, iterations, wall time, seed and settings; its
+  convergence trace on the budget grid where a study's statistics read it (:data:`TRACE_STUDIES`);
+  the path only of the run whose cost is the median of its (study, variant, planner, map), the one
+  the path figures draw (:func:`rp2b.aggregate.median_run`), in :data:`PATH_STUDIES`.
 - ``manifest.json``: the format, the commit and experiment config it was made from (and the config's
   digest), the software and CPU (:func:`rp2b.fingerprint.environment`), the digest of
   ``runs.parquet``, and per configuration (study, planner, variant) its configuration digest (the
@@ -51,6 +52,12 @@ MANIFEST_FILE = "manifest.json"
 FAST_RUN_S = 0.5
 #: ... at most this many per planner, chosen once when the archive is made (seeded).
 CHECK_CANDIDATES_PER_PLANNER = 8
+#: The studies whose runs keep their convergence trace in the archive: those whose statistics and
+#: figures read traces (the anytime views, Page's test, the rl study's and the warm start's
+#: best-so-far); the sensitivity and fidelity studies are summarised by their final costs.
+TRACE_STUDIES = ("main", "rl", "warm_start")
+#: The studies whose median runs keep their path (the path figures: the main study's, the rl study's).
+PATH_STUDIES = ("main", "rl")
 #: Record fields that differ between two runs of the same seeded configuration.
 CLOCK_COLUMNS = ("wall_time", "versions", "experiment")
 
@@ -123,22 +130,23 @@ def _git_commit(cwd: Path) -> str:
         return "unknown"
 
 
-def _keep_median_paths(df: pd.DataFrame) -> pd.DataFrame:
+def _archived_lists(df: pd.DataFrame) -> pd.DataFrame:
     """``df`` with the path emptied in every run but the median-cost one of its (study, variant,
-    planner, map)."""
+    planner, map) in :data:`PATH_STUDIES`, and the trace emptied outside :data:`TRACE_STUDIES`."""
     keep = np.zeros(len(df), dtype=bool)
-    pos = pd.RangeIndex(len(df))
-    d = df.set_axis(pos)
-    for _, g in d.groupby(["study", "variant", "planner", "map"], sort=False):
+    d = df.set_axis(pd.RangeIndex(len(df)))
+    for _, g in d[d["study"].isin(PATH_STUDIES)].groupby(["study", "variant", "planner", "map"], sort=False):
         r = median_run(g)
         if r is not None:
             keep[r.name] = True
     out = df.copy()
-    for c in ("path_x", "path_y"):
-        col = out[c].to_numpy(dtype=object).copy()
-        for i in np.flatnonzero(~keep):
-            col[i] = []
-        out[c] = col
+    no_trace = ~df["study"].isin(TRACE_STUDIES).to_numpy()
+    for cols, empty in ((("path_x", "path_y"), ~keep), (("trace_fes", "trace_best"), no_trace)):
+        for c in cols:
+            col = out[c].to_numpy(dtype=object).copy()
+            for i in np.flatnonzero(empty):
+                col[i] = []
+            out[c] = col
     return out
 
 
@@ -185,7 +193,7 @@ def make_archive(runs: str | Path, exp: Experiment, out: str | Path, *, config_p
         c["maps"] += [m for m in job.maps if m not in c["maps"]]
         c["rows"] += _expected_rows(job)
         c["settings_digests"] = sorted(set(c["settings_digests"]) | set(df.loc[mask, "settings_digest"]))
-    arch = _keep_median_paths(df[in_jobs].reset_index(drop=True))
+    arch = _archived_lists(df[in_jobs].reset_index(drop=True))
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / (RUNS_FILE + ".tmp")
     arch.to_parquet(tmp, index=False, compression="zstd", compression_level=19)

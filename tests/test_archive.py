@@ -108,9 +108,10 @@ def test_the_archive_holds_every_run_and_the_median_runs_paths(made):
     assert len(arch) == len(full) == man["rows"] == 2 * 2 * 3 + 2   # 3 planners x 2 maps x 2 runs, 1 warm pair
     for col in ("cost", "length", "violation", "success", "budget", "fes_used", "iterations", "wall_time", "seed"):
         pd.testing.assert_series_equal(arch[col], full[col])
-    assert (arch["trace_best"].map(list) == full["trace_best"].map(list)).all()
+    assert (arch["trace_best"].map(list) == full["trace_best"].map(list)).all()   # main and warm_start
     with_path = arch["path_x"].map(len) > 0
-    for (study, variant, planner, m), g in full.groupby(["study", "variant", "planner", "map"]):
+    assert set(arch.loc[with_path, "study"]) == {"main"}
+    for (study, variant, planner, m), g in full[full["study"] == "main"].groupby(["study", "variant", "planner", "map"]):
         med = median_run(g)
         kept = arch[with_path & (arch["study"] == study) & (arch["variant"] == variant)
                     & (arch["planner"] == planner) & (arch["map"] == m)]
