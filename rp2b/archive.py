@@ -451,22 +451,6 @@ def check(path: str | Path, *, sample: int = 6, seed: int | None = None, log=pri
 
 # --- command line ----------------------------------------------------------------------------------
 
-def add_arguments(p) -> None:
-    sub = p.add_subparsers(dest="archive_command", required=True)
-    m = sub.add_parser("make", help="archive a finished experiment's runs")
-    m.add_argument("runs", help="the experiment's runs.parquet (results/NAME/runs.parquet)")
-    m.add_argument("config", help="the experiment's config (config/NAME.yaml)")
-    m.add_argument("--out", required=True, help="the archive folder (archive/NAME)")
-    m.add_argument("--check", type=int, default=6, metavar="N",
-                   help="re-run N of the archived fast runs afterwards and compare (default 6; 0: none)")
-    c = sub.add_parser("check", help="re-run a few archived runs and compare them bit for bit (staleness)")
-    c.add_argument("archive")
-    c.add_argument("--sample", type=int, default=6)
-    c.add_argument("--seed", type=int, default=None, help="the draw's seed (default: a fresh one, printed)")
-    s = sub.add_parser("show", help="what an archive holds")
-    s.add_argument("archive")
-
-
 def _load_config(path: str) -> dict:
     import yaml
     try:

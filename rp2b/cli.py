@@ -233,6 +233,24 @@ def _budget_scale(text: str) -> float:
     return v
 
 
+def _archive_arguments(p) -> None:
+    """``python -m rp2b archive``'s commands (rp2b/archive.py; defined here, so that building the
+    parser imports nothing heavy)."""
+    sub = p.add_subparsers(dest="archive_command", required=True)
+    m = sub.add_parser("make", help="archive a finished experiment's runs")
+    m.add_argument("runs", help="the experiment's runs.parquet (results/NAME/runs.parquet)")
+    m.add_argument("config", help="the experiment's config (config/NAME.yaml)")
+    m.add_argument("--out", required=True, help="the archive folder (archive/NAME)")
+    m.add_argument("--check", type=int, default=6, metavar="N",
+                   help="re-run N of the archived fast runs afterwards and compare (default 6; 0: none)")
+    c = sub.add_parser("check", help="re-run a few archived runs and compare them bit for bit (staleness)")
+    c.add_argument("archive")
+    c.add_argument("--sample", type=int, default=6)
+    c.add_argument("--seed", type=int, default=None, help="the draw's seed (default: a fresh one, printed)")
+    s = sub.add_parser("show", help="what an archive holds")
+    s.add_argument("archive")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m rp2b", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -284,8 +302,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("jobs", nargs="*")
     sp.add_argument("--plan", help="the experiment's reuse plan (reused.json): jobs taken from a reference archive")
     sp = sub.add_parser("archive", help="make, check or show an archive of an experiment's runs")
-    from .archive import add_arguments as archive_arguments
-    archive_arguments(sp)
+    _archive_arguments(sp)
     sp = sub.add_parser("estimate", help="an experiment's jobs, runs and expected time on this machine")
     sp.add_argument("config", nargs="?", help="the experiment (config/NAME.yaml)")
     sp.add_argument("--cores", type=int, default=2, help="cores the jobs run on (default 2)")
