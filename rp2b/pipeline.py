@@ -286,7 +286,8 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     fid = studies.get("fidelity") or {}
     readings: dict[str, str] = {}
     if fid.get("enabled"):
-        readings = _fidelity_readings(fid, registered)
+        suite = dict((config.get("suites") or {}).get(fid["suite"]) or {})
+        readings = _fidelity_readings(fid, registered, suite)
         for name, base in readings.items():
             cls = REGISTRY[name]
             s = {**dict(overrides.get(base) or {}), **dict(cls.variant_settings)}
@@ -435,13 +436,23 @@ def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict) 
     return jobs, names
 
 
-def _fidelity_readings(fid: dict, registered: list[str]) -> dict[str, str]:
+def _fidelity_readings(fid: dict, registered: list[str], suite: dict | None = None) -> dict[str, str]:
     """{reading: the planner it varies} of the fidelity study: 'paper-like' (the readings that make up
-    the paper-like combination), 'all' (every registered reading) or a list of registered variants."""
+    the paper-like combination), 'all' (every registered reading) or a list of registered variants.
+    'paper-like' and 'all' take the readings of the study's suite's planners (its ``algorithms``,
+    and planners of its ``families``)."""
     from .registry import REGISTRY
     want = fid["readings"]
     if want in ("paper-like", "all"):
-        names = [n for n in registered if ("paper-like" if want == "paper-like" else "fidelity") in REGISTRY[n].studies]
+        suite = suite or {}
+        algs = {_planner(a, registered, "suites") for a in suite.get("algorithms") or []}
+        fams = set(suite.get("families") or [])
+
+        def in_suite(n: str) -> bool:
+            base = REGISTRY[n].variant_of
+            return not suite or base in algs or (base in REGISTRY and REGISTRY[base].family in fams)
+        names = [n for n in registered if ("paper-like" if want == "paper-like" else "fidelity") in REGISTRY[n].studies
+                 and in_suite(n)]
     elif isinstance(want, list):
         names = _names(_planners(want, registered, "studies.fidelity.readings"), registered,
                        "studies.fidelity.readings")

@@ -381,3 +381,38 @@ def test_dwa_coarse_plan_is_the_earlier_default_bit_for_bit():
         got = {"cost": r.cost, "success": r.success, "status": r.status, "n_path_points": r.n_path_points,
                "path": [list(map(float, q)) for q in r.path], "stop_reason": r.info.get("stop_reason")}
         assert got == want, m
+
+
+@pytest.mark.parametrize("name", ["RRT", "RRT*"])
+def test_each_simplification_step_alone_keeps_the_path_exact_and_lies_between_raw_and_full(name):
+    """The ``simplifier`` readings (baselines/classical/readings.py): one step of OMPL's
+    simplifySolution, every new motion checked exactly; from the same tree as the raw path."""
+    for mid in ("M7", "M40"):
+        raw = run(name, mid, 3, settings={"simplify": False})
+        full = run(name, mid, 3)
+        for step in ("rope_shortcut", "partial_shortcut", "reduce_vertices"):
+            r = run(name, mid, 3, settings={"simplifier": step})
+            assert r.success and r.violation == 0.0 and np.array_equal(r.path[-1], get_map(mid).goal)
+            assert r.info["tree_path_states"] == raw.info["tree_path_states"]
+            assert r.length <= raw.length + 1e-9 and r.n_waypoints < raw.n_waypoints
+            again = run(name, mid, 3, settings={"simplifier": step})
+            assert np.array_equal(r.path, again.path)
+        # the shortcut steps alone keep more vertices than the whole simplification
+        assert run(name, mid, 3, settings={"simplifier": "rope_shortcut"}).n_waypoints > full.n_waypoints
+    with pytest.raises(Exception, match="simplifier"):
+        get_planner(name)(simplifier="smooth")
+
+
+def test_a_star_heuristics_admissible_ones_give_the_shortest_path_the_others_not_shorter():
+    for mid in ("M22", "M35", "M41"):
+        best = run("Dijkstra", mid, 0)
+        for settings in ({}, {"heuristic": "octile"}):
+            r = run("A*", mid, 0, settings=settings)
+            assert r.success and math.isclose(r.length, best.length, rel_tol=1e-12)
+        for settings in ({"heuristic": "manhattan"}, {"heuristic_weight": 2.0}):
+            r = run("A*", mid, 0, settings=settings)
+            assert r.success and r.violation == 0.0 and r.length >= best.length - 1e-9
+    # weighted A* expands fewer cells than A*
+    assert run("A*", "M35", 0, settings={"heuristic_weight": 2.0}).iterations < run("A*", "M35", 0).iterations
+    with pytest.raises(Exception, match="heuristic"):
+        get_planner("A*")(heuristic="chebyshev")

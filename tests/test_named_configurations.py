@@ -9,6 +9,7 @@ ran with. The outcome must be bit-identical; the settings too, except for settin
 planner because no named configuration used them (REMOVED below).
 
     python tests/test_named_configurations.py --write FILE   # (re)write the sample at this commit
+    python tests/test_named_configurations.py --add FILE NAME ...   # a configuration registered later
 """
 from __future__ import annotations
 
@@ -34,6 +35,10 @@ SEED = 7
 #: rejected in studies/study_rl.md; the numbers there reproduce at commit a3c6d7f and before)
 _DQN_REMOVED = {"dqn_baseline", "dqn_embed_std", "dqn_untried", "dqn_memory", "dqn_fourier"}
 REMOVED: dict[str, set[str]] = {"DQSMODE": _DQN_REMOVED, "DQSMODE-literal": _DQN_REMOVED}
+#: settings added to a planner since the sample was written, with the default that keeps its runs as
+#: they were (the classical readings' switches, baselines/classical/readings.py)
+ADDED: dict[str, dict] = {"A*": {"heuristic": "euclidean", "heuristic_weight": 1.0},
+                          "RRT": {"simplifier": "max"}, "RRT*": {"simplifier": "max"}}
 
 
 def _digest(obj) -> str:
@@ -118,6 +123,22 @@ def write(path: str) -> None:
     Path(path).write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
 
 
+def add(path: str, names: list[str]) -> None:
+    """Add the records of configurations registered after the sample was written (their runs at the
+    commit they were registered) to the sample file."""
+    from rp2b.registry import get_planner, load_all
+    load_all()
+    data = json.loads(Path(path).read_text())
+    for name in names:
+        cls = get_planner(name)
+        rec = run_one(name, None, cls.kind)
+        o, s = outcome(rec)
+        data[name] = {"planner": cls.variant_of or name, "settings": dict(cls.variant_settings), "cost": rec["cost"],
+                      "outcome": o, "settings_digest": s, "added": True}
+        print(name, rec["cost"], o, file=sys.stderr, flush=True)
+    Path(path).write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+
+
 def _stored() -> dict:
     from conftest import records_file  # noqa: F811
     return json.loads(records_file("named_configuration_records").read_text())
@@ -147,6 +168,12 @@ def test_every_named_configuration_keeps_its_seeded_records():
         rec = run_one(current, None, cls.kind)
         if not HAVE_TORCH and rec["status"] != "ok" and "torch" in str(rec.get("error")):
             continue                      # torch absent: the literal DQSMODE's network (tests/conftest.py)
+        # entries marked "added" were written (``--add``) after ADDED's settings existed
+        added = {} if want.get("added") else ADDED.get(cls.variant_of or cls.name, {})
+        if added:   # the settings as they were: the added ones at the defaults that keep the runs
+            if any(rec["settings"].get(k) != v for k, v in added.items()):
+                failed.append(f"{name}: an added setting is not at its default ({added})")
+            rec["settings"] = {k: v for k, v in rec["settings"].items() if k not in added}
         o, s = outcome(rec)
         if o != want["outcome"]:
             failed.append(f"{name}: outcome {o} != {want['outcome']} (cost {rec['cost']} / {want['cost']})")
@@ -169,5 +196,7 @@ def test_every_named_configuration_is_in_the_sample():
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--write":
         write(sys.argv[2])
+    elif len(sys.argv) > 3 and sys.argv[1] == "--add":
+        add(sys.argv[2], sys.argv[3:])
     else:
         raise SystemExit(__doc__)

@@ -32,7 +32,8 @@ class GridPlanner(Planner):
     def solve(self, problem: Problem, rng: np.random.Generator) -> PolylinePlan:
         m = problem.map
         grid = rasterize(m, self.settings["resolution"])
-        r = search_grid(grid, m.start, m.goal, self.h_weight, self.settings["max_iterations"])
+        r = search_grid(grid, m.start, m.goal, self.h_weight * self.settings.get("heuristic_weight", 1.0),
+                        self.settings["max_iterations"], heuristic=self.settings.get("heuristic", "euclidean"))
         self.iterations = r.expansions
         info = {"expansions": r.expansions, "grid_cells": int(grid.nx * grid.ny),
                 "free_cells": int((~grid.occupied()).sum()), "path_cells": int(len(r.cells)),

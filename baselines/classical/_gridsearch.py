@@ -34,7 +34,7 @@ from numba import njit
 
 from rp2b.grid import OccupancyGrid
 
-__all__ = ["grid_search", "GridSearchResult", "search_grid"]
+__all__ = ["grid_search", "GridSearchResult", "search_grid", "HEURISTICS"]
 
 _DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
 _DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
@@ -49,8 +49,25 @@ def _less(f1, h1, c1, f2, h2, c2):
     return c1 < c2
 
 
+#: the heuristics of :func:`grid_search` (``h_kind`` is the index): the Euclidean distance
+#: (admissible and consistent on this grid), the Manhattan distance (inadmissible on an 8-connected
+#: grid: the search may return a longer path) and the octile distance (the exact 8-connected
+#: distance without obstacles: admissible, consistent and tighter than the Euclidean)
+HEURISTICS = ("euclidean", "manhattan", "octile")
+
+
+@njit(cache=True, inline="always")
+def _h(dx, dy, h_kind):
+    if h_kind == 0:
+        return math.sqrt(float(dx ** 2 + dy ** 2))
+    ax, ay = abs(dx), abs(dy)
+    if h_kind == 1:
+        return float(ax + ay)
+    return float(max(ax, ay) - min(ax, ay)) + math.sqrt(2.0) * float(min(ax, ay))
+
+
 @njit(cache=True)
-def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions, cost):
+def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions, cost, h_kind=0):
     """Search ``free`` ((ny, nx) bool) from cell (sx, sy) to (gx, gy); ``cost``
     ((ny, nx) float, >= 1) weighs each move by the mean cost of its two cells.
 
@@ -77,7 +94,7 @@ def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions, cost):
     s = sy * nx + sx
     goal = gy * nx + gx
     g[s] = 0.0
-    h0 = h_weight * res * math.sqrt(float((sx - gx) ** 2 + (sy - gy) ** 2))
+    h0 = h_weight * res * _h(sx - gx, sy - gy, h_kind)
     hf[0] = h0
     hh[0] = h0
     hc[0] = 0
@@ -136,7 +153,7 @@ def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions, cost):
             if ng < g[j]:
                 g[j] = ng
                 parent[j] = node
-                h = h_weight * res * math.sqrt(float((jx - gx) ** 2 + (jy - gy) ** 2))
+                h = h_weight * res * _h(jx - gx, jy - gy, h_kind)
                 f = ng + h
                 # push
                 i = size
@@ -179,7 +196,7 @@ class GridSearchResult:
 
 
 def search_grid(grid: OccupancyGrid, start, goal, h_weight: float, max_expansions: int,
-                cost: np.ndarray | None = None) -> GridSearchResult:
+                cost: np.ndarray | None = None, heuristic: str = "euclidean") -> GridSearchResult:
     """Plan on ``grid`` from ``start`` to ``goal`` (points in the map frame);
     ``cost``: optional (ny, nx) cell costs >= 1 (default: all 1).
 
@@ -197,7 +214,8 @@ def search_grid(grid: OccupancyGrid, start, goal, h_weight: float, max_expansion
     free[gy, gx] = True
     cells, reached, expansions = grid_search(np.ascontiguousarray(free), int(sx), int(sy), int(gx), int(gy),
                                              float(grid.resolution), float(h_weight), int(max_expansions),
-                                             np.ones(free.shape) if cost is None else np.ascontiguousarray(cost, dtype=float))
+                                             np.ones(free.shape) if cost is None else np.ascontiguousarray(cost, dtype=float),
+                                             HEURISTICS.index(heuristic))
     centres = grid.center_of(cells)
     parts = [np.asarray(start, dtype=float)[None], centres]
     if reached:

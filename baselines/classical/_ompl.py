@@ -61,11 +61,17 @@ def _make_motion_validator(ob, si, circles, rects):
     return ExactMotionValidator(si)
 
 
+#: the ``simplifier`` setting -> the OMPL PathSimplifier method applied to an exact solution: the
+#: whole of simplifySolution ("max"), or one of its steps alone (docs/classical.md: readings)
+SIMPLIFIERS = {"max": "simplifyMax", "rope_shortcut": "ropeShortcutPath",
+               "partial_shortcut": "partialShortcutPath", "reduce_vertices": "reduceVertices"}
+
+
 def plan_rrt(m: Map, settings: dict, rng: np.random.Generator, star: bool) -> tuple[PolylinePlan, dict]:
     """One RRT (``star=False``) or RRT* run on map ``m``.
 
     Settings used: ``range``, ``goal_bias``, ``goal_tolerance``,
-    ``max_iterations``, ``patience``, ``simplify`` and, for RRT*,
+    ``max_iterations``, ``patience``, ``simplify``, ``simplifier`` and, for RRT*,
     ``rewire_factor``. With ``simplify`` an exact solution is simplified
     as OMPL's ``SimpleSetup::simplifySolution`` does
     (``PathSimplifier::simplifyMax``: reduceVertices, shortcutting,
@@ -148,9 +154,10 @@ def plan_rrt(m: Map, settings: dict, rng: np.random.Generator, star: bool) -> tu
             path = pdef.getSolutionPath()
             raw_states = int(path.getStateCount())
             if exact and settings.get("simplify", False):
-                # OMPL's simplifySolution: vertex reduction, shortcutting, B-spline smoothing, with
-                # every new motion checked by the exact motion validator
-                og.PathSimplifier(si).simplifyMax(path)
+                # OMPL's simplifySolution (simplifyMax: vertex reduction, shortcutting, B-spline
+                # smoothing), or one of its steps alone (setting ``simplifier``), with every new motion
+                # checked by the exact motion validator
+                getattr(og.PathSimplifier(si), SIMPLIFIERS[settings.get("simplifier", "max")])(path)
             pts = np.array([[s[0], s[1]] for s in path.getStates()], dtype=float)
         if len(pts) == 0:
             pts = np.asarray(m.start, dtype=float)[None]

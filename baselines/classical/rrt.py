@@ -15,7 +15,7 @@ from rp2b.planner import Planner, PolylinePlan
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._ompl import plan_rrt
+from ._ompl import SIMPLIFIERS, plan_rrt
 
 
 @register
@@ -24,12 +24,14 @@ class RRT(Planner):
     family = "classical"
     kind = "polyline"
     reference = "LaValle 1998 (TR 98-11); OMPL geometric::RRT (Sucan et al. 2012); Reda et al. 2025, Table 1"
+    choices = {"simplifier": tuple(SIMPLIFIERS)}
     defaults = {
         "range": 0.15,            # step size (Table 1)
         "goal_bias": 0.05,        # OMPL default: probability of sampling the goal
         "goal_tolerance": 1e-9,   # the path must end at the goal itself (reached by goal-biased steps)
         "max_iterations": 12000,  # planner iterations (Section 7 trial runs)
         "simplify": True,         # OMPL's simplifySolution (docs/classical.md: chosen from Table 3)
+        "simplifier": "max",      # all of it (simplifyMax), or one step: _ompl.SIMPLIFIERS
         "patience": 100,          # convergence rule; RRT stops at its first solution anyway
     }
 

@@ -22,7 +22,7 @@ from rp2b.planner import Planner, PolylinePlan
 from rp2b.problem import Problem
 from rp2b.registry import register
 
-from ._ompl import plan_rrt
+from ._ompl import SIMPLIFIERS, plan_rrt
 
 
 @register
@@ -32,6 +32,7 @@ class RRTStar(Planner):
     kind = "polyline"
     reference = ("Karaman & Frazzoli 2011 (IJRR 30:846); OMPL geometric::RRTstar (Sucan et al. 2012); "
                  "Reda et al. 2025, Table 1")
+    choices = {"simplifier": tuple(SIMPLIFIERS)}
     defaults = {
         "range": 0.15,            # step size (Table 1)
         "rewire_factor": 1.5,     # OMPL rewire factor (scales r*; the radius is capped at range by OMPL)
@@ -39,6 +40,7 @@ class RRTStar(Planner):
         "goal_tolerance": 1e-9,   # the path must end at the goal itself
         "max_iterations": 12000,  # planner iterations (Section 7 trial runs)
         "simplify": True,         # OMPL's simplifySolution (docs/classical.md: chosen from Table 3)
+        "simplifier": "max",      # all of it (simplifyMax), or one step: _ompl.SIMPLIFIERS
         "patience": 100,          # stop after this many iterations without improvement (Section 7)
     }
 
