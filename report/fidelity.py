@@ -76,6 +76,8 @@ def fidelity_readings_table(rankings: pd.DataFrame, paper: pd.DataFrame, suite: 
     (standard, each reading alone, the paper-like combination) the replaced planner's Friedman and
     SNE-SR ranks, the paper's, and Kendall's tau of the whole ranking against the paper's."""
     from .paper import ranking_agreement
+    if "suite" in rankings.columns:
+        rankings = rankings[rankings["suite"] == suite]
     rows = []
     for setting, g in rankings.groupby("setting", sort=False):
         ag = ranking_agreement(g, paper, columns=("friedman_rank", "sne_sr_rank"))

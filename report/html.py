@@ -259,8 +259,10 @@ def build_html(runs: pd.DataFrame, stats_dir, tables_dir, fig_dir, out, *, link:
         fstudy = manifest.get("studies", {}).get("fidelity")
         readings = None
         if fstudy and (sd / "fidelity_rankings.csv").exists():
-            readings = fidelity_readings_table(pd.read_csv(sd / "fidelity_rankings.csv"),
-                                               paper_table(fstudy["paper_table"]), fstudy["suite"])
+            fr = pd.read_csv(sd / "fidelity_rankings.csv")
+            per_suite = [fidelity_readings_table(fr, paper_table(f["paper_table"]), sname)
+                         for sname, f in (fstudy.get("suites") or {}).items() if f.get("paper_table")]
+            readings = pd.concat(per_suite, ignore_index=True) if per_suite else None
         ag_body.append(fidelity_html(fidelity_diffs, fidelity_taus, readings=readings))
     if desc is not None:
         ma = median_agreement(desc)

@@ -77,7 +77,9 @@ def paper_run_tables(runs: pd.DataFrame, paper_like: pd.DataFrame | None = None,
         t["sne_sr_rank_change_3_to_all"] = t["sne_sr_rank"] - t["sne_sr_rank_3runs"]
         out[suite] = t.reset_index().sort_values("friedman_rank").reset_index(drop=True)
         sets = [("standard", main)]
-        if paper_like is not None and suite == "metaheuristics":
+        if paper_like is not None and paper_like["planner"].isin(present).any():
+            # the paper-like readings of this suite's planners in their places (the other suite's
+            # readings replace planners this ranking does not hold)
             sets.append(("paper-like", _substitute(main, paper_like)))
         for setting, d in sets:
             for label, tol, dec in TIE_RULES:

@@ -42,7 +42,7 @@ from .fingerprint import code_fingerprint, environment
 from .pipeline import Experiment, Job
 
 __all__ = ["FORMAT", "ArchiveError", "Archive", "ReusePlan", "configuration_digest", "configuration_key",
-           "make_archive", "load_archive", "plan_reuse", "archive_rows", "job_rows", "check",
+           "make_archive", "load_archive", "plan_reuse", "archive_rows", "job_rows", "check", "check_each_configuration",
            "CHECK_CANDIDATES_PER_PLANNER", "FAST_RUN_S"]
 
 FORMAT = "rp2b-archive/1"
@@ -389,16 +389,36 @@ def _comparable_row(row: dict) -> dict:
     return out
 
 
-def check(path: str | Path, *, sample: int = 6, seed: int | None = None, log=print) -> tuple[int, int]:
-    """Re-run ``sample`` archived runs drawn (with ``seed``; a fresh one when None, printed) from the
-    manifest's fixed list of fast runs, and compare each with the archive bit for bit. A run whose
-    planner's code fingerprint is the archived one must give the archived record: if it does not,
-    the archive is stale (the fingerprint missed a change that alters results) and it counts as
-    differing. A run whose planner's code changed is compared too and reported, not counted: the
-    pipeline runs such a planner's jobs again anyway. Returns (compared, differing)."""
-    from .registry import REGISTRY, load_all
+def _rerun(stored: dict, tmp: Path) -> list[str]:
+    """Run the archived run ``stored`` (a row) again with its settings; the outcome fields that differ
+    (the path and trace where the archive keeps them; a cold warm-start run saves its model to a
+    temporary file here)."""
     from .runner import run
-    arch = load_archive(path)
+    from .registry import get_planner
+    # settings a planner has lost since the record was written are left out (were they not at the
+    # value that keeps the runs, the outcome would differ)
+    known = get_planner(stored["planner"]).defaults
+    settings = {k: v for k, v in json.loads(stored["settings"]).items() if k in known}
+    # the outcome is compared, not the settings: a record written before a setting was added holds
+    # no value for it, and the configuration digest (of the settings the code resolves now) decides reuse
+    skip = {"settings", "settings_digest"}
+    if settings.get("save_model_path"):
+        settings["save_model_path"] = str(tmp / "model")
+    rec = run(stored["planner"], stored["map"], int(stored["seed"]), budget_scale=float(stored["budget_scale"]),
+              settings=settings, **json.loads(stored["cost_options"])).to_dict()
+    rec.update({"experiment": stored["experiment"], "study": stored["study"], "variant": stored["variant"],
+                "run": int(stored["run"])})
+    fresh = records_to_frame([rec]).iloc[0].to_dict()
+    for cols in (("path_x", "path_y"), ("trace_fes", "trace_best")):
+        if not len(stored[cols[0]]):       # not archived for this run
+            for c in cols:
+                fresh[c] = stored[c]
+    a, b = _comparable_row(stored), _comparable_row(fresh)
+    return [f"{k}: archive {a.get(k)!r:.40} now {b.get(k)!r:.40}"
+            for k in sorted(set(a) | set(b) - skip) if k not in skip and a.get(k) != b.get(k)]
+
+
+def _environment_differs(arch: Archive, log) -> bool:
     here, there = environment(), arch.manifest["environment"]
     diff = sorted(k for k in set(here) | set(there) if here.get(k) != there.get(k))
     if diff:
@@ -406,6 +426,20 @@ def check(path: str | Path, *, sample: int = 6, seed: int | None = None, log=pri
             f"{k} {there.get(k, '-')}" for k in diff) + ", this machine has " + ", ".join(
             f"{k} {here.get(k, '-')}" for k in diff) + " (seeded runs are bit-identical on one kind of CPU "
             "and one set of library versions)")
+    return bool(diff)
+
+
+def check(path: str | Path, *, sample: int = 6, seed: int | None = None, log=print) -> tuple[int, int]:
+    """Re-run ``sample`` archived runs drawn (with ``seed``; a fresh one when None, printed) from the
+    manifest's fixed list of fast runs, and compare each with the archive bit for bit. A run whose
+    planner's code fingerprint is the archived one must give the archived record: if it does not,
+    the archive is stale (the fingerprint missed a change that alters results) and it counts as
+    differing. A run whose planner's code changed is compared too and reported, not counted: the
+    pipeline runs such a planner's jobs again anyway. Returns (compared, differing)."""
+    import tempfile
+    from .registry import REGISTRY, load_all
+    arch = load_archive(path)
+    if _environment_differs(arch, log):
         return 0, 0
     load_all()
     df = arch.runs()
@@ -418,38 +452,61 @@ def check(path: str | Path, *, sample: int = 6, seed: int | None = None, log=pri
         if cands else []
     log(f"{arch.path}: comparing {len(pick)} of its {len(arch.manifest['check_runs'])} check runs (--seed {seed})")
     bad = 0
-    for cand in pick:
-        c = arch.configurations[f"{cand['study']}/{cand['planner']}/{cand['variant']}"]
-        same_code = c["code"] == code_fingerprint(REGISTRY[cand["planner"]])
-        m = df[(df["study"] == cand["study"]) & (df["planner"] == cand["planner"])
-               & (df["variant"] == cand["variant"]) & (df["map"] == cand["map"]) & (df["run"] == cand["run"])]
-        if len(m) != 1:
-            raise ArchiveError(arch.runs_path, f"check run {cand} is {len(m)} rows of the archive, expected 1")
-        stored = m.iloc[0].to_dict()
-        rec = run(stored["planner"], stored["map"], int(stored["seed"]), budget_scale=float(stored["budget_scale"]),
-                  settings=json.loads(stored["settings"]), **json.loads(stored["cost_options"])).to_dict()
-        rec.update({"experiment": stored["experiment"], "study": stored["study"], "variant": stored["variant"],
-                    "run": int(stored["run"])})
-        fresh = records_to_frame([rec]).iloc[0].to_dict()
-        if not len(stored["path_x"]):          # the archive keeps the median run's path only
-            fresh["path_x"], fresh["path_y"] = stored["path_x"], stored["path_y"]
-        a, b = _comparable_row(stored), _comparable_row(fresh)
-        fields = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
-        name = f"{cand['planner']} {cand['map']} run {cand['run']} (seed {cand['seed']})"
-        what = "; ".join(f"{k}: archive {a.get(k)!r:.40} now {b.get(k)!r:.40}" for k in fields[:4])
-        if fields and same_code:
-            bad += 1
-            log(f"  STALE   {name}: its code fingerprint is the archived one, its record is not: {what}")
-        elif fields:
-            log(f"  changed {name}: its code changed since the archive was made and so did its record "
-                f"(its jobs run again): {what}")
-        else:
-            log(f"  same    {name}: cost {stored['cost']!r}"
-                + ("" if same_code else " (its code changed since the archive was made, its record did not)"))
+    with tempfile.TemporaryDirectory() as tmp:
+        for cand in pick:
+            c = arch.configurations[f"{cand['study']}/{cand['planner']}/{cand['variant']}"]
+            same_code = c["code"] == code_fingerprint(REGISTRY[cand["planner"]])
+            m = df[(df["study"] == cand["study"]) & (df["planner"] == cand["planner"])
+                   & (df["variant"] == cand["variant"]) & (df["map"] == cand["map"]) & (df["run"] == cand["run"])]
+            if len(m) != 1:
+                raise ArchiveError(arch.runs_path, f"check run {cand} is {len(m)} rows of the archive, expected 1")
+            stored = m.iloc[0].to_dict()
+            diffs = _rerun(stored, Path(tmp))
+            name = f"{cand['planner']} {cand['map']} run {cand['run']} (seed {cand['seed']})"
+            if diffs and same_code:
+                bad += 1
+                log(f"  STALE   {name}: its code fingerprint is the archived one, its record is not: "
+                    + "; ".join(diffs[:4]))
+            elif diffs:
+                log(f"  changed {name}: its code changed since the archive was made and so did its record "
+                    f"(its jobs run again): " + "; ".join(diffs[:4]))
+            else:
+                log(f"  same    {name}: cost {stored['cost']!r}"
+                    + ("" if same_code else " (its code changed since the archive was made, its record did not)"))
     return len(pick), bad
 
 
-# --- command line ----------------------------------------------------------------------------------
+def check_each_configuration(path: str | Path, *, log=print) -> tuple[int, int]:
+    """Re-run one archived run of every configuration (its fastest finished run; a warm-start job's
+    cold run, whose warm run needs the saved model) and compare it with the archive: made with the
+    archive, this shows that the records are what the code stamped in the manifest gives, also
+    for records written by an earlier commit of a run that went on in parts. Returns (compared,
+    differing)."""
+    import tempfile
+    arch = load_archive(path)
+    if _environment_differs(arch, log):
+        return 0, 0
+    df = arch.runs()
+    ok = df[(df["status"] == "ok") & (df["variant"] != "warm")]
+    bad = n = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for key, c in sorted(arch.configurations.items()):
+            g = ok[(ok["study"] == c["study"]) & (ok["planner"] == c["planner"])
+                   & (ok["variant"].isin(["cold"] if c["warm_start"] else [c["variant"]]))]
+            if not len(g):
+                log(f"  -       {key}: no finished run to compare")
+                continue
+            stored = g.loc[g["wall_time"].idxmin()].to_dict()
+            diffs = _rerun(stored, Path(tmp))
+            n += 1
+            name = f"{key} {stored['map']} run {stored['run']}"
+            if diffs:
+                bad += 1
+                log(f"  DIFFERS {name}: " + "; ".join(diffs[:4]))
+            else:
+                log(f"  same    {name}: cost {stored['cost']!r}")
+    return n, bad
+
 
 def _load_config(path: str) -> dict:
     import yaml
@@ -475,10 +532,11 @@ def main(args) -> int:
             print(f"{args.out}: {man['rows']} runs of {len(man['configurations'])} configurations "
                   f"({size / 1e6:.1f} MB), {len(man['check_runs'])} check runs, commit {man['commit']}")
             if args.check:
-                n, bad = check(args.out, sample=args.check, seed=0)
+                n, bad = check_each_configuration(args.out)
                 if bad:
-                    print(f"error: {bad} of {n} re-run archived runs differ: the runs are not what this code "
-                          "gives (records from another commit?)", file=sys.stderr)
+                    print(f"error: {bad} of {n} configurations' re-run records differ from the archived ones: the "
+                          "runs are not what this code gives (records from another commit?); the archive is "
+                          "written but must not be used", file=sys.stderr)
                     return 1
         elif args.archive_command == "check":
             n, bad = check(args.archive, sample=args.sample, seed=args.seed)

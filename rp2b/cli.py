@@ -241,8 +241,8 @@ def _archive_arguments(p) -> None:
     m.add_argument("runs", help="the experiment's runs.parquet (results/NAME/runs.parquet)")
     m.add_argument("config", help="the experiment's config (config/NAME.yaml)")
     m.add_argument("--out", required=True, help="the archive folder (archive/NAME)")
-    m.add_argument("--check", type=int, default=6, metavar="N",
-                   help="re-run N of the archived fast runs afterwards and compare (default 6; 0: none)")
+    m.add_argument("--no-check", dest="check", action="store_false",
+                   help="do not re-run one archived run of every configuration afterwards to compare it")
     c = sub.add_parser("check", help="re-run a few archived runs and compare them bit for bit (staleness)")
     c.add_argument("archive")
     c.add_argument("--sample", type=int, default=6)

@@ -285,9 +285,16 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         jobs.extend(rl_jobs)
     fid = studies.get("fidelity") or {}
     readings: dict[str, str] = {}
+    by_suite: dict[str, dict[str, str]] = {}
     if fid.get("enabled"):
-        suite = dict((config.get("suites") or {}).get(fid["suite"]) or {})
-        readings = _fidelity_readings(fid, registered, suite)
+        names = [fid["suite"]] if isinstance(fid["suite"], str) else list(fid["suite"])
+        for sname in names:
+            sdef = (config.get("suites") or {}).get(sname)
+            if not isinstance(sdef, dict):
+                raise ConfigError(f"config key 'studies.fidelity.suite': {sname!r} is not a suite of the config "
+                                  f"({', '.join(sorted(config.get('suites') or {}))})")
+            by_suite[sname] = _fidelity_readings(fid, registered, dict(sdef))
+            readings.update(by_suite[sname])
         for name, base in readings.items():
             cls = REGISTRY[name]
             s = {**dict(overrides.get(base) or {}), **dict(cls.variant_settings)}
@@ -330,8 +337,10 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                                                         "studies.warm_start.planner")
                                                if warm.get("enabled") else None)}
     if readings:
-        suites["fidelity"] = {"suite": fid["suite"], "readings": readings,
-                              "combination": [n for n in readings if "paper-like" in REGISTRY[n].studies]}
+        # per suite: the readings of its planners and the paper-like combination among them
+        suites["fidelity"] = {"suites": {
+            sname: {"readings": r, "combination": [n for n in r if "paper-like" in REGISTRY[n].studies]}
+            for sname, r in by_suite.items() if r}}
     report = dict(config.get("report") or {})
     if isinstance(report.get("violin_exclude"), list):
         report["violin_exclude"] = _planners(report["violin_exclude"], registered, "report.violin_exclude")
@@ -439,18 +448,18 @@ def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict) 
 def _fidelity_readings(fid: dict, registered: list[str], suite: dict | None = None) -> dict[str, str]:
     """{reading: the planner it varies} of the fidelity study: 'paper-like' (the readings that make up
     the paper-like combination), 'all' (every registered reading) or a list of registered variants.
-    'paper-like' and 'all' take the readings of the study's suite's planners (its ``algorithms``,
-    and planners of its ``families``)."""
+    Only the readings of ``suite``'s planners (its ``algorithms`` and the planners of its
+    ``families``) are taken."""
     from .registry import REGISTRY
     want = fid["readings"]
-    if want in ("paper-like", "all"):
-        suite = suite or {}
-        algs = {_planner(a, registered, "suites") for a in suite.get("algorithms") or []}
-        fams = set(suite.get("families") or [])
+    suite = suite or {}
+    algs = {_planner(a, registered, "suites") for a in suite.get("algorithms") or []}
+    fams = set(suite.get("families") or [])
 
-        def in_suite(n: str) -> bool:
-            base = REGISTRY[n].variant_of
-            return not suite or base in algs or (base in REGISTRY and REGISTRY[base].family in fams)
+    def in_suite(n: str) -> bool:
+        base = REGISTRY[n].variant_of
+        return not suite or base in algs or (base in REGISTRY and REGISTRY[base].family in fams)
+    if want in ("paper-like", "all"):
         names = [n for n in registered if ("paper-like" if want == "paper-like" else "fidelity") in REGISTRY[n].studies
                  and in_suite(n)]
     elif isinstance(want, list):
@@ -463,7 +472,7 @@ def _fidelity_readings(fid: dict, registered: list[str], suite: dict | None = No
     if not_variants:
         raise ConfigError(f"config key 'studies.fidelity.readings': {', '.join(not_variants)} vary no planner "
                           "(a reading is a registered variant)")
-    return {n: REGISTRY[n].variant_of for n in names}
+    return {n: REGISTRY[n].variant_of for n in names if in_suite(n)}
 
 
 def write_suites(exp: Experiment, path: str | Path) -> None:

@@ -300,21 +300,24 @@ def run_all(runs: pd.DataFrame, cfg: dict, out: str | Path, log=print) -> dict:
         # logged, not stored: the statistics folder is the same bytes from run to run (tested)
         log(f"anytime and Bayesian views: {time.perf_counter() - t0:.1f} s")
 
-    # the fidelity readings in their planners' places (stats/fidelity.py)
+    # the fidelity readings in their planners' places (stats/fidelity.py), suite by suite
     fcfg = cfg.get("fidelity")
     if fcfg and len(main):
-        sname = fcfg.get("suite", "metaheuristics")
-        sdef = suite_definitions(cfg).get(sname)
-        if sdef is None or not manifest["suites"].get(sname, {}).get("computed"):
-            notes.append(f"fidelity: skipped, suite {sname} not computed")
-        else:
+        frames, done = [], {}
+        for sname, scfg in (fcfg.get("suites") or {}).items():
+            sdef = suite_definitions(cfg).get(sname)
+            if sdef is None or not manifest["suites"].get(sname, {}).get("computed"):
+                notes.append(f"fidelity: skipped in suite {sname}, not computed")
+                continue
             algs, _ = resolve_names(sdef.get("paper_algorithms") or sdef["algorithms"], planners)
-            fr = substituted_rankings(main, runs, algs, dict(fcfg.get("readings") or {}),
-                                      list(fcfg.get("combination") or []), None, **o)
-            save_csv(fr, "fidelity_rankings.csv")
-            manifest["studies"]["fidelity"] = {"suite": sname, "paper_table": sdef.get("paper_table"),
-                                               "readings": sorted(set(fr["reading"]) - {""})}
+            fr = substituted_rankings(main, runs, algs, dict(scfg.get("readings") or {}),
+                                      list(scfg.get("combination") or []), None, **o)
+            frames.append(fr.assign(suite=sname)[["suite"] + list(fr.columns)])
+            done[sname] = {"paper_table": sdef.get("paper_table"), "readings": sorted(set(fr["reading"]) - {""})}
             log(f"fidelity: {fr['setting'].nunique() - 1} setting(s) in the {sname} suite's ranking")
+        if frames:
+            save_csv(pd.concat(frames, ignore_index=True), "fidelity_rankings.csv")
+            manifest["studies"]["fidelity"] = {"suites": done}
 
     # Page test on convergence traces
     pcfg = cfg.get("page")

@@ -10,7 +10,7 @@ SNE-SR ranks is computed (report.paper.ranking_agreement); beside it, Table 3's 
 reading: maps where success agrees, and the mean |ours - paper| best number of waypoints.
 
     python studies/classical_readings.py [--runs 3] [--records results/paper/runs]
-        [--cache studies/classical_readings_runs.parquet] [--out studies/classical_readings.md]
+        [--cache results/classical_readings_runs.parquet] [--out studies/classical_readings.md]
 """
 from __future__ import annotations
 
@@ -30,6 +30,10 @@ import pandas as pd  # noqa: E402
 
 BASE_SEED = 2025
 PLANNERS = ["A*", "Dijkstra", "RRT", "RRT*", "APF", "DWA", "QSMODE", "DQSMODE"]
+#: other sets measured beside the registered paper-like one (docs/classical.md, "Readings")
+OTHER_SETS = {"set: raw tree paths + manhattan": ["RRT-raw", "RRT*-raw", "A*-manhattan"],
+              "set: rope shortcut + manhattan (Table 3's waypoints)": ["RRT-rope-shortcut", "RRT*-rope-shortcut",
+                                                                      "A*-manhattan"]}
 
 
 def _records(folder: Path | None, planner: str, m: str, run: int) -> dict | None:
@@ -84,6 +88,10 @@ def analyse(df: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     readings = {n: REGISTRY[n].variant_of for n in sorted(set(df.loc[df["study"] == "fidelity", "variant"]))}
     combination = [n for n in readings if "paper-like" in REGISTRY[n].studies]
     rk = substituted_rankings(main, df, PLANNERS, readings, combination)
+    for label, names in OTHER_SETS.items():
+        if all(n in readings for n in names):
+            other = substituted_rankings(main, df, PLANNERS, {n: readings[n] for n in names}, names)
+            rk = pd.concat([rk, other[other["setting"] == "paper-like"].assign(setting=label)], ignore_index=True)
     paper = paper_table("table4")
     taus = []
     for setting, g in rk.groupby("setting", sort=False):
@@ -115,7 +123,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--records", type=Path, default=None, help="a paper run's runs/ folder (QSMODE, DQSMODE)")
-    ap.add_argument("--cache", type=Path, default=ROOT / "studies" / "classical_readings_runs.parquet")
+    ap.add_argument("--cache", type=Path, default=ROOT / "results" / "classical_readings_runs.parquet")
     ap.add_argument("--out", type=Path, default=ROOT / "studies" / "classical_readings.md")
     a = ap.parse_args()
     df = collect(a.runs, a.records, a.cache)

@@ -263,3 +263,28 @@ def test_the_job_arguments_are_those_of_an_experiment_without_an_archive(made):
     root, runs, archive = made
     plain, archived = resolve(_config()), resolve(_config(reference_archive=str(archive)))
     assert [job_command_args(plain, j) for j in plain.jobs] == [job_command_args(archived, j) for j in archived.jobs]
+
+
+def test_making_an_archive_checks_one_run_of_every_configuration(made, tmp_path):
+    """``archive make`` re-runs the fastest run of each configuration (a warm-start job's cold run)
+    and compares it: a record another commit wrote with a setting since removed still compares
+    by its outcome; a record that is not what the code gives is named."""
+    from rp2b.archive import _file_sha256, check_each_configuration
+    root, runs, archive = made
+    n, bad = check_each_configuration(archive, log=lambda *x: None)
+    assert (n, bad) == (4, 0)                       # DE, A*, ArchiveProbe and the warm-start QSMODE
+    a = _copy(archive, tmp_path)
+    df = pd.read_parquet(a / "runs.parquet")
+    de = df.index[df["planner"] == "DE"]
+    df.loc[de, "settings"] = df.loc[de, "settings"].map(lambda s: json.dumps({**json.loads(s), "gone": 1}))
+    qs = df.index[(df["planner"] == "QSMODE") & (df["variant"] == "cold")]
+    df.loc[qs, "cost"] = df.loc[qs, "cost"] + 1.0
+    df.to_parquet(a / "runs.parquet", index=False)
+    man = json.loads((a / "manifest.json").read_text())
+    man["runs_sha256"] = _file_sha256(a / "runs.parquet")
+    (a / "manifest.json").write_text(json.dumps(man))
+    lines = []
+    n, bad = check_each_configuration(a, log=lines.append)
+    assert (n, bad) == (4, 1)
+    assert any("DIFFERS warm_start/QSMODE/" in s and "cost" in s for s in lines)
+    assert any("same    main/DE/" in s for s in lines)

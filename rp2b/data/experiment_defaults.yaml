@@ -46,7 +46,7 @@ studies:
   # study's maps and seeds, each in its planner's place in the suite's ranking, and together
   fidelity:
     enabled: false
-    suite: metaheuristics
+    suite: [metaheuristics, classical]   # each suite takes the readings of its planners
     readings: paper-like
 # the comparisons of the paper's tables (docs/statistics.md); each suite also takes every planner
 # of its families that runs in the main study (a new baseline appears without editing a config)

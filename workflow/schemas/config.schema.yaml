@@ -86,7 +86,11 @@ properties:
         description: "the fidelity readings of docs/fidelity.md (registered variants) on the main study's maps and seeds, each put in its planner's place in a suite's ranking"
         properties:
           enabled: {type: boolean}
-          suite: {type: string, description: "the suite whose ranking they enter (metaheuristics)"}
+          suite:
+            description: "the suite(s) whose ranking they enter (metaheuristics, classical); each takes the readings of its planners"
+            oneOf:
+              - {type: string}
+              - {type: array, items: {type: string}, minItems: 1}
           readings:
             description: "'paper-like' (the readings of the paper-like combination), 'all', or a list of registered variants"
             oneOf:
