@@ -232,15 +232,15 @@ class MODE(Planner):
         else:
             st.p_ls = float(s["p_ls_fail"])
 
-    def _local_search(self, x0: np.ndarray, f0: float) -> tuple[np.ndarray, float]:
-        """Bounded SLSQP from x0 with at most ``ls_budget`` * MaxFEs evaluations.
+    def _local_search(self, x0: np.ndarray, f0: float, budget: float | None = None) -> tuple[np.ndarray, float]:
+        """Bounded SLSQP from x0 with at most ``budget`` (default ``ls_budget``) * MaxFEs evaluations.
 
         The objective and a batched forward-difference gradient (one
         ``problem.evaluate`` call of dim rows per gradient) are charged to
         the budget; BudgetExhausted propagates out of scipy.
         """
         problem, s = self.problem, self.settings
-        cap = max(int(s["ls_budget"] * problem.max_fes), 1)
+        cap = max(int((s["ls_budget"] if budget is None else budget) * problem.max_fes), 1)
         used = [0]
         best = [x0.copy(), f0]
         cache: dict[bytes, float] = {x0.tobytes(): f0}

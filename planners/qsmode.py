@@ -57,6 +57,10 @@ DQN_FIRST_LEARNING = {"dqn_known": "experienced", "dqn_chain_store": "once", "re
                       "batch_size": 128}
 
 
+#: the file a saved model's map experience goes to, beside the model (``<model><suffix>``)
+EXPERIENCE_SUFFIX = ".experience.npz"
+
+
 @register
 class QSMODE(MODE):
     """MODE with a Q-table that learns from random walks and from the population (paper Sect. 5.3)."""
@@ -81,6 +85,13 @@ class QSMODE(MODE):
         "reward_cache": True,       # reuse Mode-2 rewards of unchanged individuals
         "warm_start_path": "",      # load a saved model before the run ("" = cold start)
         "save_model_path": "",      # save the learned model after the run ("" = do not save)
+        # a warm run (docs/qsmode.md, "Warm start"); the defaults load the learned values alone, as
+        # the paper's Section 6.2 describes and the first warm-start study ran
+        "warm_experience": False,   # also load what the RL part learned of the map: the cells its
+                                    # chains proved free and the reward table (<model>.experience.npz)
+        "warm_polish": 0.0,         # > 0: a warm run follows its learned route after the initial population:
+                                    # the rollout's path, refined by the local search with at most this
+                                    # fraction of MaxFEs, replaces the worst member if better (0 = not)
         **RL_LEARNING,              # the RL configuration that reaches the goal (docs/qsmode.md)
     }
     choices = {
@@ -120,18 +131,45 @@ class QSMODE(MODE):
         self.chains = ChainCache(self.world, problem.cost_model, chain_rewards, s["update_order"] == "backward",
                                  s["chain_paths"] == "collision_free", s["gamma"]) if self.cells_mode else None
         self._free_flags = None if self.cells_mode else _FreeFlags(problem.cost_model)
+        # the counters _finish reads, set first: a model or experience that fails to load stops the
+        # run with its own error
+        self._feasible_iters = 0
+        self._goal_iters = 0
         self.agent = self._make_agent(rng)
         self.warm_started = False
         if s["warm_start_path"]:
             self.agent.load(s["warm_start_path"])
             self.warm_started = True
+            if s["warm_experience"]:
+                self._load_experience(s["warm_start_path"] + EXPERIENCE_SUFFIX)
         self._cache = None
         self.info.update({"rl_paths": 0, "rl_accepted": 0, "rl_rollout_failures": 0, "mode1": 0,
                           "mode2": 0, "rl_transitions": 0, "warm_started": self.warm_started,
                           "rl_time": 0.0})
-        self._feasible_iters = 0
-        self._goal_iters = 0
         super()._setup(problem, rng)
+        if self.warm_started and s["warm_polish"] > 0:
+            self._follow_route()
+
+    def _follow_route(self) -> None:
+        """A warm run with ``warm_polish``, after the initial population: the greedy rollout's path
+        along the learned route, scored and refined by the local search (at most ``warm_polish`` of
+        MaxFEs), replaces the worst member when it is better."""
+        problem, st = self.problem, self.state
+        t0 = time.perf_counter()
+        try:
+            cand, _ = self._rollout()
+        finally:
+            self.info["rl_time"] += time.perf_counter() - t0
+        self.info["warm_route"] = cand is not None
+        if cand is None:
+            return
+        fc = float(problem.evaluate(cand.reshape(1, -1))[0])
+        xp, fp = self._local_search(cand.reshape(-1), fc, budget=float(self.settings["warm_polish"]))
+        self.info["warm_route_cost"], self.info["warm_polished_cost"] = fc, fp
+        w = int(np.argmax(st.f))
+        if fp < st.f[w]:
+            st.X[w], st.f[w] = xp, fp
+            st.ids[w] = st.new_ids(1)[0]
 
     # ------------------------------------------------------------------ one RL phase
     def _p_rl(self) -> float:
@@ -244,6 +282,43 @@ class QSMODE(MODE):
             self.info["rl_reward_pairs"] = int(self.table.queried)
         if self.settings["save_model_path"]:
             agent.save(self.settings["save_model_path"])
+            self._save_experience(self.settings["save_model_path"] + EXPERIENCE_SUFFIX)
+
+    # ------------------------------------------------------------------ the map experience of a model
+    def _save_experience(self, path: str) -> None:
+        """What the RL part learned of the map beside its values (docs/qsmode.md, "Warm start"): the
+        cells its chains proved free (occupied on the conservative grid, crossed by a collision-free
+        piece of a scored path) and the reward table (NaN: not queried)."""
+        w = self.world
+        free = (w.occ & ~self.blocked) if self.blocked is not None else np.zeros_like(w.occ)
+        rewards = self.table.R if self.table is not None else np.full((w.ny, w.nx, w.n_actions), np.nan)
+        with open(path, "wb") as fh:  # keep the exact file name
+            np.savez_compressed(fh, kind=np.array("rl_experience"), free=free, rewards=rewards,
+                                resolution=np.array(w.res), n_actions=np.array(w.n_actions),
+                                map_id=np.array(w.map.id))
+
+    def _load_experience(self, path: str) -> None:
+        w = self.world
+        try:
+            d = np.load(path, allow_pickle=False)
+        except FileNotFoundError:
+            raise ValueError(f"{path}: no experience file beside the model (warm_experience needs one: "
+                             "the model must be saved by this version)") from None
+        if str(d["kind"]) != "rl_experience":
+            raise ValueError(f"{path}: not an RL experience file")
+        if d["free"].shape != w.occ.shape or d["rewards"].shape != (w.ny, w.nx, w.n_actions) \
+                or abs(float(d["resolution"]) - w.res) > 1e-12:
+            raise ValueError(f"{path}: grid {d['free'].shape} / actions {d['rewards'].shape[-1]} / resolution "
+                             f"{float(d['resolution'])} do not match this run's {w.occ.shape} / {w.n_actions} / {w.res}")
+        if str(d["map_id"]) != w.map.id:
+            raise ValueError(f"{path}: an experience of map {d['map_id']}, this run is on {w.map.id}")
+        if self.blocked is not None:
+            self.blocked &= ~d["free"]
+        if self.table is not None:
+            known = ~np.isnan(d["rewards"])
+            self.table.R[known] = d["rewards"][known]
+        self.info["warm_free_cells"] = int(d["free"].sum())
+        self.info["warm_rewards"] = int((~np.isnan(d["rewards"])).sum())
 
     def _record_agent_info(self) -> None:
         self.info["q_updates"] = int(self.agent.updates)

@@ -36,9 +36,12 @@ SEED = 7
 _DQN_REMOVED = {"dqn_baseline", "dqn_embed_std", "dqn_untried", "dqn_memory", "dqn_fourier"}
 REMOVED: dict[str, set[str]] = {"DQSMODE": _DQN_REMOVED, "DQSMODE-literal": _DQN_REMOVED}
 #: settings added to a planner since the sample was written, with the default that keeps its runs as
-#: they were (the classical readings' switches, baselines/classical/readings.py)
+#: they were (the classical readings' switches, baselines/classical/readings.py; the warm start's)
 ADDED: dict[str, dict] = {"A*": {"heuristic": "euclidean", "heuristic_weight": 1.0},
-                          "RRT": {"simplifier": "max"}, "RRT*": {"simplifier": "max"}}
+                          "RRT": {"simplifier": "max"}, "RRT*": {"simplifier": "max"},
+                          # the warm start's options (docs/qsmode.md)
+                          "QSMODE": {"warm_experience": False, "warm_polish": 0.0},
+                          "DQSMODE": {"warm_experience": False, "warm_polish": 0.0}}
 
 
 def _digest(obj) -> str:
@@ -169,7 +172,10 @@ def test_every_named_configuration_keeps_its_seeded_records():
         if not HAVE_TORCH and rec["status"] != "ok" and "torch" in str(rec.get("error")):
             continue                      # torch absent: the literal DQSMODE's network (tests/conftest.py)
         # entries marked "added" were written (``--add``) after ADDED's settings existed
-        added = {} if want.get("added") else ADDED.get(cls.variant_of or cls.name, {})
+        root = cls
+        while root.variant_of:                 # a variant of a variant (literal+cells of QSMODE-literal)
+            root = get_planner(root.variant_of)
+        added = {} if want.get("added") else ADDED.get(root.name, {})
         if added:   # the settings as they were: the added ones at the defaults that keep the runs
             if any(rec["settings"].get(k) != v for k, v in added.items()):
                 failed.append(f"{name}: an added setting is not at its default ({added})")

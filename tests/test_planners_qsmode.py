@@ -126,3 +126,55 @@ def test_public_code_options_run():
             settings={"n_actions": 4, "c2_max": 10, "update_op_probs": False})
     assert r.status == "ok" and r.fes_used == r.budget
     assert r.info["op_probs"] == [1 / 3] * 3
+
+
+@pytest.mark.parametrize("name", ["QSMODE", "DQSMODE"])
+def test_a_saved_model_carries_its_map_experience_and_a_warm_run_can_load_it(name, tmp_path):
+    """docs/qsmode.md, "Warm start": beside the model, <model>.experience.npz holds the cells the
+    chains proved free and the reward table; ``warm_experience`` loads them, and refuses another
+    map's."""
+    from planners.qsmode import EXPERIENCE_SUFFIX
+    path = str(tmp_path / "model")
+    first = get_planner(name)(save_model_path=path)
+    run(name, "M30", 1, budget_scale=0.05, planner_obj=first)
+    d = np.load(path + EXPERIENCE_SUFFIX)
+    assert str(d["kind"]) == "rl_experience" and str(d["map_id"]) == "M30"
+    free = first.world.occ & ~first.blocked
+    assert d["free"].shape == first.world.occ.shape and np.array_equal(d["free"], free) and free.any()
+    assert d["rewards"].shape == (first.world.ny, first.world.nx, first.world.n_actions)
+    np.testing.assert_array_equal(d["rewards"], first.table.R)
+    warm = get_planner(name)(warm_start_path=path, warm_experience=True)
+    with pytest.raises(BudgetExhausted):
+        warm.solve(Problem.for_map(get_map("M30"), max_fes=1), np.random.default_rng(3))
+    assert warm.info["warm_free_cells"] == int(free.sum())
+    assert not (warm.blocked & free).any()                     # the proved cells are open to the rollout
+    known = ~np.isnan(d["rewards"])
+    np.testing.assert_array_equal(warm.table.R[known], d["rewards"][known])
+    # without warm_experience the run starts with the grid's cells and an empty table, as before
+    plain = get_planner(name)(warm_start_path=path)
+    with pytest.raises(BudgetExhausted):
+        plain.solve(Problem.for_map(get_map("M30"), max_fes=1), np.random.default_rng(3))
+    assert np.array_equal(plain.blocked, plain.world.occ) and np.isnan(plain.table.R).all()
+    # another map's experience is refused, naming the file
+    other = get_planner(name)(warm_start_path=path, warm_experience=True)
+    with pytest.raises(Exception, match="experience"):
+        other.solve(Problem.for_map(get_map("M22"), max_fes=1), np.random.default_rng(3))
+
+
+@pytest.mark.parametrize("name", ["QSMODE", "DQSMODE"])
+def test_a_warm_run_with_polish_starts_from_its_learned_route_refined(name, tmp_path):
+    path = str(tmp_path / "model")
+    run(name, "M8", 1, settings={"save_model_path": path})
+    # DQSMODE's greedy rollout reaches the goal only through the cells its chains proved free
+    # (docs/qsmode.md, "Warm start"): its warm run needs the experience for a route
+    extra = {"warm_experience": True} if name == "DQSMODE" else {}
+    r = run(name, "M8", 2, budget_scale=0.1, settings={"warm_start_path": path, "warm_polish": 0.004, **extra})
+    assert r.status == "ok" and r.fes_used == r.budget                   # the budget stays exact
+    assert r.info["warm_route"] and r.info["warm_polished_cost"] <= r.info["warm_route_cost"]
+    assert r.info["ls_fes"] >= 1 and r.cost <= r.info["warm_polished_cost"]
+    again = run(name, "M8", 2, budget_scale=0.1, settings={"warm_start_path": path, "warm_polish": 0.004, **extra})
+    assert again.cost == r.cost and np.array_equal(again.trace_best, r.trace_best)    # repeatable
+    # a cold run ignores both settings
+    c1 = run(name, "M30", 2, budget_scale=0.02)
+    c2 = run(name, "M30", 2, budget_scale=0.02, settings={"warm_polish": 0.004, "warm_experience": True})
+    assert c1.cost == c2.cost and np.array_equal(c1.trace_best, c2.trace_best)
