@@ -137,9 +137,15 @@ def _rl_section(sd: Path, td: Path, img, manifest: dict) -> str:
     if (sd / "rl_warm_cold.csv").exists():
         wc = pd.read_csv(sd / "rl_warm_cold.csv")
         if len(wc):
-            body.append("<h3>Warm against cold start</h3><p>Median best-so-far at 1 %, 5 % and 10 % of the budget, "
-                        "and the evaluations needed to come within 1 % of the cold runs' median final cost "
-                        "(logged resolution: 1 % of the budget).</p>" + _table(wc))
+            share = ""
+            if {"warm_best_at_1pct", "cold_final_median"} <= set(wc.columns):
+                ok = wc["warm_best_at_1pct"] <= 1.01 * wc["cold_final_median"]
+                share = " Maps whose warm runs (median) are within 1 % of the cold runs' final median by 1 % of " \
+                        "the budget: " + "; ".join(f"{p} {int(ok[wc['planner'] == p].sum())} of {int((wc['planner'] == p).sum())}"
+                                                     for p in wc["planner"].unique()) + "."
+            body.append("<h3>Warm against cold start</h3><p>Median best-so-far at 0.1 %, 1 %, 5 % and 10 % of the "
+                        "budget, and the evaluations needed to come within 1 % of the cold runs' median final cost "
+                        "(logged resolution: 1 % of the budget)." + _esc(share) + "</p>" + _table(wc))
     return "".join(body) if len(body) > 1 or (sd / "rl_study.csv").exists() else ""
 
 

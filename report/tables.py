@@ -203,6 +203,6 @@ def build_tables(stats_dir: str | Path, out: str | Path, log=print) -> list[str]
     if (sd / "rl_warm_cold.csv").exists():
         wc = pd.read_csv(sd / "rl_warm_cold.csv")
         if len(wc):
-            files += write_table(wc, od, "rl_warm_cold", "Warm against cold start at 1, 5 and 10 % of the budget")
+            files += write_table(wc, od, "rl_warm_cold", "Warm against cold start at 0.1, 1, 5 and 10 % of the budget")
     log(f"tables: {len(files)} files in {od}")
     return files

@@ -73,7 +73,7 @@ def rl_configurations(runs: pd.DataFrame, planners=("QSMODE", "DQSMODE")) -> dic
     return out
 
 #: Budget fractions of the warm-against-cold comparison.
-WARM_FRACTIONS = (0.01, 0.05, 0.10)
+WARM_FRACTIONS = (0.001, 0.01, 0.05, 0.10)
 
 
 def holm(pvalues: Sequence[float]) -> np.ndarray:
@@ -226,7 +226,7 @@ def warm_cold(runs: pd.DataFrame, *, planner: str | None = None,
             for f in fractions:
                 at = int(np.ceil(f * budget))
                 vals = [_best_at(fe, b, at) for fe, b in zip(gv["trace_fes"], gv["trace_best"])]
-                row[f"{v}_best_at_{int(round(100 * f))}pct"] = float(np.nanmedian(vals))
+                row[f"{v}_best_at_{100 * f:g}pct"] = float(np.nanmedian(vals))
             hit = [_first_within(fe, b, target) for fe, b in zip(gv["trace_fes"], gv["trace_best"])]
             row[f"{v}_fes_to_within_1pct"] = float(np.median(hit)) if np.all(np.isfinite(hit)) else \
                 (float(np.nanmedian(hit)) if np.any(np.isfinite(hit)) else np.nan)

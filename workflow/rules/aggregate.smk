@@ -22,6 +22,8 @@ rule reuse_plan:
     # the jobs taken from the reference archive (none without one), in the experiment's order
     output:
         f"{OUT}/reused.json",
+    log:
+        f"{LOGS}/reuse_plan.log",
     params:
         # a changed plan (another archive, a changed planner) re-triggers the rule and what follows
         digest=reuse_digest(),
