@@ -26,7 +26,6 @@ studies:
     p_rl_min: [0.0, 0.01, 0.05, 0.1]
   warm_start:
     enabled: true
-    planner: DQSMODE
     maps: all
     runs: 5
     maps_per_job: 10

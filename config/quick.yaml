@@ -21,7 +21,6 @@ studies:
     p_rl_min: [0.0, 0.1]
   warm_start:
     enabled: true
-    planner: DQSMODE
     maps: [M16, M22, M24, M49]
     runs: 2
     maps_per_job: 4

@@ -21,7 +21,6 @@ studies:
     p_rl_min: [0.0, 0.1]
   warm_start:
     enabled: true
-    planner: DQSMODE
     maps: [M14, M22]
     runs: 1
     maps_per_job: 2

@@ -268,15 +268,19 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                     jobs.append(Job("sensitivity", p, slug(p), chunk, part,
                                     f"0-{int(sens.get('runs', 8)) - 1}", s, variant=label))
     warm = studies.get("warm_start") or {}
+    warm_planners: list[str] = []
     if warm.get("enabled"):
-        p = _planner(warm.get("planner", "DQSMODE"), registered, "studies.warm_start.planner")
-        _names([p], registered, "studies.warm_start.planner")
+        # one planner or a list (QSMODE's Q-table and DQSMODE's network, the paper's Section 6.2)
+        wp = warm["planner"] if isinstance(warm["planner"], list) else [warm["planner"]]
+        warm_planners = _names(_planners(wp, registered, "studies.warm_start.planner"), registered,
+                               "studies.warm_start.planner")
         wmaps = _names(warm.get("maps", "all"), list(pool), "studies.warm_start.maps")
-        s = dict(overrides.get(p) or {})
-        _check_settings(REGISTRY[p], {**s, "warm_start_path": "", "save_model_path": ""}, "studies.warm_start")
-        for chunk, part in _chunks(wmaps, int(warm.get("maps_per_job", per_job))):
-            jobs.append(Job("warm_start", p, slug(p), chunk, part, f"0-{int(warm.get('runs', 5)) - 1}", s,
-                            warm_start=True))
+        for p in warm_planners:
+            s = dict(overrides.get(p) or {})
+            _check_settings(REGISTRY[p], {**s, "warm_start_path": "", "save_model_path": ""}, "studies.warm_start")
+            for chunk, part in _chunks(wmaps, int(warm.get("maps_per_job", per_job))):
+                jobs.append(Job("warm_start", p, slug(p), chunk, part, f"0-{int(warm.get('runs', 5)) - 1}", s,
+                                warm_start=True))
 
     rl = studies.get("rl") or {}
     rl_names: list[str] = []
@@ -333,9 +337,7 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         suites["rl_study"] = {"reference": _planner(rl["reference"], registered, "studies.rl.reference"),
                               "configurations": rl_names,
                               "figure_maps": list(rl.get("figure_maps") or []),
-                              "warm_planner": (_planner(warm.get("planner", "DQSMODE"), registered,
-                                                        "studies.warm_start.planner")
-                                               if warm.get("enabled") else None)}
+                              "warm_planner": warm_planners or None}
     if readings:
         # per suite: the readings of its planners and the paper-like combination among them
         suites["fidelity"] = {"suites": {

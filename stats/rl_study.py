@@ -201,14 +201,14 @@ def rl_study(runs: pd.DataFrame, *, reference: str = "MODE", configurations: Seq
     return RLStudyResult(table, per_map, signs, reference)
 
 
-def warm_cold(runs: pd.DataFrame, *, planner: str | None = None,
+def warm_cold(runs: pd.DataFrame, *, planner=None,
               fractions: Sequence[float] = WARM_FRACTIONS, within: float = 0.01) -> pd.DataFrame:
     """Per map: median best-so-far at the budget ``fractions``, cold and warm, and the evaluations
     needed to come within ``within`` of the cold runs' median final cost (median over runs; NaN for
     a run that never gets there)."""
     d = runs[(runs["study"] == "warm_start") & runs["variant"].isin(["cold", "warm"])]
-    if planner is not None:
-        d = d[d["planner"] == planner]
+    if planner is not None:     # a name or a list of names
+        d = d[d["planner"].isin([planner] if isinstance(planner, str) else list(planner))]
     d = d[d["trace_fes"].map(lambda v: v is not None and len(v) > 0)]
     if not len(d):
         raise ValueError("no warm_start runs with traces")

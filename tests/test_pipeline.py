@@ -120,7 +120,8 @@ def test_paper_dry_run_lists_every_planner_map_and_seed():
     assert {j.variant for j in fid} == {n for n, c in REGISTRY.items() if "paper-like" in c.studies}
     assert all(j.runs == "0-29" and not j.seed_key and j.planner == REGISTRY[j.variant].variant_of for j in fid)
     # four metaheuristic readings in jobs of 10 maps, three classical ones in one job of 50 maps each
-    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 5 + 5 + n_rl + 4 * 5 + 3
+    # the warm start: QSMODE and DQSMODE, 5 jobs of 10 maps each
+    assert counts.get("run_job") == len(exp.jobs) == len(main) + 20 * 5 + 2 * 5 + n_rl + 4 * 5 + 3
 
 
 # ----------------------------------------------------------------------------- running

@@ -23,7 +23,7 @@ studies:
   # the paper's warm start (Section 6.2): a run that loads the model its cold run saved
   warm_start:
     enabled: false
-    planner: DQSMODE
+    planner: [QSMODE, DQSMODE]   # the Q-table's and the network's warm start (Section 6.2)
     maps: all
     runs: 5
     maps_per_job: 10

@@ -76,7 +76,11 @@ properties:
         additionalProperties: false
         properties:
           enabled: {type: boolean}
-          planner: {type: string}
+          planner:
+            description: "a planner, or a list (default: QSMODE and DQSMODE, the paper's Section 6.2)"
+            oneOf:
+              - {type: string}
+              - {type: array, items: {type: string}, minItems: 1}
           maps: {$ref: "#/definitions/names"}
           runs: {type: integer, minimum: 1}
           maps_per_job: {type: integer, minimum: 1}
