@@ -172,6 +172,8 @@ def make_archive(runs: str | Path, exp: Experiment, out: str | Path, *, config_p
     folder ``out``; every job of ``exp`` must have all its runs there. Returns the manifest."""
     from .registry import REGISTRY
     runs, out = Path(runs), Path(out)
+    # the commit before anything is written (an archive in the work tree is a tracked file)
+    commit = commit if commit is not None else _git_commit(Path(__file__).resolve().parent.parent)
     df = pd.read_parquet(runs)
     maps_digest = _maps_digest(exp)
     in_jobs = np.zeros(len(df), dtype=bool)
@@ -203,7 +205,7 @@ def make_archive(runs: str | Path, exp: Experiment, out: str | Path, *, config_p
         "experiment": exp.name,
         "config": config_path,
         "config_digest": exp.config_digest,
-        "commit": commit if commit is not None else _git_commit(Path(__file__).resolve().parent.parent),
+        "commit": commit,
         "made": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "environment": environment(),
         "maps_digest": maps_digest,
