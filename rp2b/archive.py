@@ -359,15 +359,12 @@ def plan_reuse(exp: Experiment, archive: Archive, *, any_cpu: bool = False) -> R
 def archive_rows(archive_df: pd.DataFrame, job: Job, base_seed: int, where: str | Path = "archive") -> pd.DataFrame:
     """The archived runs of ``job``, in the archive's order, after checking they are all there and
     carry the seeds the job would use."""
-    from .runner import derive_seed
+    from .batch import run_seed
     rows = archive_df[job_rows(archive_df, job)]
     if len(rows) != _expected_rows(job):
         raise ArchiveError(where, f"job {job.key}: {len(rows)} of its {_expected_rows(job)} runs are in the archive")
     for r in rows[["planner", "map", "run", "variant", "seed"]].itertuples(index=False):
-        if r.variant == "warm":
-            want = derive_seed(base_seed + 1, r.planner, r.map, int(r.run))
-        else:
-            want = derive_seed(base_seed, job.seed_key or r.planner, r.map, int(r.run))
+        want = run_seed(base_seed, r.planner, r.map, int(r.run), seed_key=job.seed_key, warm=r.variant == "warm")
         if int(r.seed) != want:
             raise ArchiveError(where, f"job {job.key}: map {r.map} run {r.run} has seed {r.seed}, the job's is {want}")
     return rows
@@ -417,7 +414,7 @@ def _rerun(stored: dict, tmp: Path) -> list[str]:
                 fresh[c] = stored[c]
     a, b = _comparable_row(stored), _comparable_row(fresh)
     return [f"{k}: archive {a.get(k)!r:.40} now {b.get(k)!r:.40}"
-            for k in sorted(set(a) | set(b) - skip) if k not in skip and a.get(k) != b.get(k)]
+            for k in sorted((set(a) | set(b)) - skip) if a.get(k) != b.get(k)]
 
 
 def _environment_differs(arch: Archive, log) -> bool:

@@ -31,7 +31,7 @@ from .result import RunResult, write_json_atomic
 # rp2b.runner (numba kernels, threadpoolctl) is imported where a run needs it,
 # so that building the command line (which adds run-job's arguments) stays light
 
-__all__ = ["add_arguments", "main", "run_job", "parse_runs"]
+__all__ = ["add_arguments", "main", "run_job", "run_seed", "parse_runs"]
 
 
 def parse_runs(text: str) -> list[int]:
@@ -88,12 +88,21 @@ def _one(planner, m, seed, budget_scale, settings, cost_options) -> dict:
         return _failed_record(planner, m.id, seed, e)
 
 
+def run_seed(base_seed: int, planner: str, map_id: str, run_index: int, *, seed_key: str = "",
+             warm: bool = False) -> int:
+    """The seed of run ``run_index`` of a job: from ``seed_key`` (or the planner's name) and the base
+    seed; a warm-start pair's warm run from the planner's name and the next base seed."""
+    from .runner import derive_seed
+    if warm:
+        return derive_seed(base_seed + 1, planner, map_id, run_index)
+    return derive_seed(base_seed, seed_key or planner, map_id, run_index)
+
+
 def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_scale: float = 1.0,
             settings: dict | None = None, cost_options: dict | None = None, experiment: str = "",
             study: str = "main", variant: str = "", warm_start: bool = False,
             run_dir: str | Path, out: str | Path, log=sys.stderr, seed_key: str = "") -> list[dict]:
     from .registry import UnknownPlanner, canonical_name
-    from .runner import derive_seed
     try:
         # an alias ("astar", "rrt_star", "de") runs, seeds and records as the registered name
         planner = canonical_name(planner)
@@ -108,11 +117,11 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
         d = run_dir / m.id
         d.mkdir(parents=True, exist_ok=True)
         for i in runs:
-            seed = derive_seed(base_seed, seed_key or planner, m.id, i)
+            seed = run_seed(base_seed, planner, m.id, i, seed_key=seed_key)
             if warm_start:
                 model = str(d / f"model_run{i}")
                 tasks.append((m, d / f"run{i}_cold.json", i, "cold", seed, {**settings, "save_model_path": model}))
-                tasks.append((m, d / f"run{i}_warm.json", i, "warm", derive_seed(base_seed + 1, planner, m.id, i),
+                tasks.append((m, d / f"run{i}_warm.json", i, "warm", run_seed(base_seed, planner, m.id, i, warm=True),
                               {**settings, "warm_start_path": model}))
             else:
                 tasks.append((m, d / f"run{i}.json", i, variant, seed, settings))
