@@ -32,7 +32,7 @@ import pandas as pd
 
 from .nonparametric import wilcoxon_vs_reference
 from .studies import PAGE_FRACTIONS, page_convergence
-from .tidy import cost_matrix, map_order
+from .tidy import best_at, cost_matrix, map_order
 
 __all__ = ["RLStudyResult", "rl_study", "warm_cold", "holm", "WARM_FRACTIONS", "info_column",
            "rl_configurations", "RL_SETTING_KEYS"]
@@ -225,7 +225,7 @@ def warm_cold(runs: pd.DataFrame, *, planner=None,
             gv = g[g["variant"] == v]
             for f in fractions:
                 at = int(np.ceil(f * budget))
-                vals = [_best_at(fe, b, at) for fe, b in zip(gv["trace_fes"], gv["trace_best"])]
+                vals = [best_at(fe, b, at) for fe, b in zip(gv["trace_fes"], gv["trace_best"])]
                 row[f"{v}_best_at_{100 * f:g}pct"] = float(np.nanmedian(vals))
             hit = [_first_within(fe, b, target) for fe, b in zip(gv["trace_fes"], gv["trace_best"])]
             row[f"{v}_fes_to_within_1pct"] = float(np.median(hit)) if np.all(np.isfinite(hit)) else \
@@ -238,12 +238,6 @@ def warm_cold(runs: pd.DataFrame, *, planner=None,
         out["order"] = out["map"].map({m: i for i, m in enumerate(map_order(out["map"]))})
         out = out.sort_values(["planner", "order"]).drop(columns="order").reset_index(drop=True)
     return out
-
-
-def _best_at(fes, best, at: int) -> float:
-    fes, best = np.asarray(fes, dtype=np.int64), np.asarray(best, dtype=float)
-    i = np.searchsorted(fes, at, side="right") - 1
-    return float(best[i]) if i >= 0 else np.nan
 
 
 def _first_within(fes, best, target: float) -> float:

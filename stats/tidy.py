@@ -26,7 +26,7 @@ import pandas as pd
 
 __all__ = [
     "REQUIRED_COLUMNS", "read_runs", "normalise_runs", "main_runs", "study_runs",
-    "cost_matrix", "map_categories", "map_order", "cut_point_values", "trace_at",
+    "cost_matrix", "map_categories", "map_order", "cut_point_values", "trace_at", "best_at",
     "AGGREGATES",
 ]
 
@@ -144,6 +144,15 @@ def trace_at(trace_fes, trace_best, fes: np.ndarray) -> np.ndarray:
     tf, tb = tf[order], np.minimum.accumulate(tb[order])
     idx = np.searchsorted(tf, fes, side="right") - 1
     return tb[np.clip(idx, 0, tf.size - 1)]
+
+
+def best_at(trace_fes, trace_best, at: int) -> float:
+    """One run's best-so-far after ``at`` evaluations: the value logged at the largest count <= ``at``
+    (the trace as logged, in increasing counts), NaN before the first logged count. Unlike
+    :func:`trace_at` it neither skips non-finite entries nor uses the first value earlier."""
+    fes, best = np.asarray(trace_fes, dtype=np.int64), np.asarray(trace_best, dtype=float)
+    i = np.searchsorted(fes, at, side="right") - 1
+    return float(best[i]) if i >= 0 else np.nan
 
 
 def cut_point_values(df: pd.DataFrame, fractions: Sequence[float]) -> pd.DataFrame:

@@ -36,6 +36,8 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from stats.tidy import best_at  # noqa: E402
+
 PLANNERS = ("QSMODE", "DQSMODE")
 CONFIGS = {"values": {}, "values+polish": {"warm_polish": 0.008},
            "experience+polish": {"warm_experience": True, "warm_polish": 0.008}}
@@ -113,12 +115,6 @@ def collect(pairs: int, maps: list[str], cache: Path) -> pd.DataFrame:
     return have
 
 
-def _best_at(fes, best, at: int) -> float:
-    fes, best = np.asarray(fes, dtype=np.int64), np.asarray(best, dtype=float)
-    i = np.searchsorted(fes, at, side="right") - 1
-    return float(best[i]) if i >= 0 else np.nan
-
-
 def analyse(df: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per (planner, task, configuration, map): the cold final median and the warm runs' median
     best-so-far at each fraction; and per (planner, task, configuration) the summary."""
@@ -138,7 +134,7 @@ def analyse(df: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
             for f in FRACTIONS:
                 at = int(np.ceil(f * budget))
                 r[f"best_at_{f * 100:g}pct"] = float(np.nanmedian(
-                    [_best_at(a, b, at) for a, b in zip(w["trace_fes"], w["trace_best"])]))
+                    [best_at(a, b, at) for a, b in zip(w["trace_fes"], w["trace_best"])]))
                 r[f"ratio_at_{f * 100:g}pct"] = r[f"best_at_{f * 100:g}pct"] / target
             r["route_found"] = float(np.mean([str(i).find('"warm_route": true') >= 0 for i in w["info"]]))
             rows.append(r)

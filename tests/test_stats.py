@@ -18,7 +18,7 @@ from stats.descriptive import describe, success_waypoints
 from stats.nonparametric import signed_rank_exact_pvalue
 from stats.suites import load_suites, name_key, resolve_names
 from stats.synthetic import COLUMNS, synthetic_runs
-from stats.tidy import cost_matrix, normalise_runs, trace_at
+from stats.tidy import best_at, cost_matrix, normalise_runs, trace_at
 
 
 # ----------------------------------------------------------------------------- paper's numbers
@@ -217,6 +217,13 @@ def test_trace_at_step_function():
     v = trace_at([1, 10, 20], [5.0, 3.0, 2.0], np.array([0, 1, 9, 10, 15, 25]))
     np.testing.assert_array_equal(v, [5, 5, 5, 3, 3, 2])
     assert np.isnan(trace_at([], [], np.array([1]))).all()
+
+
+def test_best_at_logged_value_and_nan_before_the_first():
+    fes, best = [10, 20, 40], [5.0, 3.0, 2.0]
+    assert [best_at(fes, best, a) for a in (10, 19, 20, 39, 40, 1000)] == [5, 5, 3, 3, 2, 2]
+    assert np.isnan(best_at(fes, best, 9))       # trace_at would give the first value here
+    assert np.isnan(best_at([], [], 5))
 
 
 # ----------------------------------------------------------------------------- post-hoc
