@@ -207,8 +207,8 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         pool = load_maps(Path(base_dir) / maps_file) if maps_file else builtin_maps()
     except MapError as e:
         raise ConfigError(f"config key 'maps_file': {e}") from None
-    planners = _names(_planners(config.get("planners", "all"), registered, "planners"), registered, "planners")
-    if config.get("planners", "all") == "all":
+    planners = _names(_planners(config["planners"], registered, "planners"), registered, "planners")
+    if config["planners"] == "all":
         planners = default_planners
     excluded = _names(_planners(config.get("exclude_planners") or [], registered, "exclude_planners"),
                       registered, "exclude_planners")
@@ -219,14 +219,14 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         archive_cfg["only"] = only
         # a planner named there that 'all' leaves out (registered by name only) joins the main study
         planners += [p for p in only if p not in planners and not REGISTRY[p].variant_of]
-    maps = _names(config.get("maps", "all"), list(pool), "maps")
+    maps = _names(config["maps"], list(pool), "maps")
     runs = int(config.get("runs", 1))
     budget_scale = config.get("budget_scale", 1.0)
     # the schema's bounds let NaN through (every comparison with NaN is false)
     if isinstance(budget_scale, bool) or not isinstance(budget_scale, numbers.Real) \
             or not math.isfinite(budget_scale) or budget_scale <= 0:
         raise ConfigError(f"config key 'budget_scale': expected a finite number > 0, got {budget_scale!r}")
-    per_job_cfg = config.get("maps_per_job", 1)
+    per_job_cfg = config["maps_per_job"]
     if isinstance(per_job_cfg, dict):
         per_job_cfg = {k if k == "default" or k in FAMILIES else _planner(k, registered, "maps_per_job"): v
                        for k, v in per_job_cfg.items()}
@@ -255,18 +255,18 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     studies = config.get("studies") or {}
     sens = studies.get("sensitivity") or {}
     if sens.get("enabled"):
-        p = _planner(sens.get("planner", "DQSMODE"), registered, "studies.sensitivity.planner")
+        p = _planner(sens["planner"], registered, "studies.sensitivity.planner")
         _names([p], registered, "studies.sensitivity.planner")
-        smaps = _names(sens.get("maps", "all"), list(pool), "studies.sensitivity.maps")
+        smaps = _names(sens["maps"], list(pool), "studies.sensitivity.maps")
         base = dict(overrides.get(p) or {})
         for init in sens["p_rl_init"]:
             for pmin in sens["p_rl_min"]:
                 s = {**base, "p_rl_init": float(init), "p_rl_min": float(pmin)}
                 _check_settings(REGISTRY[p], s, "studies.sensitivity")
                 label = variant_label({"p_rl_init": float(init), "p_rl_min": float(pmin)})
-                for chunk, part in _chunks(smaps, int(sens.get("maps_per_job", per_job))):
+                for chunk, part in _chunks(smaps, int(sens["maps_per_job"])):
                     jobs.append(Job("sensitivity", p, slug(p), chunk, part,
-                                    f"0-{int(sens.get('runs', 8)) - 1}", s, variant=label))
+                                    f"0-{int(sens['runs']) - 1}", s, variant=label))
     warm = studies.get("warm_start") or {}
     warm_planners: list[str] = []
     if warm.get("enabled"):
@@ -274,12 +274,12 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
         wp = warm["planner"] if isinstance(warm["planner"], list) else [warm["planner"]]
         warm_planners = _names(_planners(wp, registered, "studies.warm_start.planner"), registered,
                                "studies.warm_start.planner")
-        wmaps = _names(warm.get("maps", "all"), list(pool), "studies.warm_start.maps")
+        wmaps = _names(warm["maps"], list(pool), "studies.warm_start.maps")
         for p in warm_planners:
             s = dict(overrides.get(p) or {})
             _check_settings(REGISTRY[p], {**s, "warm_start_path": "", "save_model_path": ""}, "studies.warm_start")
-            for chunk, part in _chunks(wmaps, int(warm.get("maps_per_job", per_job))):
-                jobs.append(Job("warm_start", p, slug(p), chunk, part, f"0-{int(warm.get('runs', 5)) - 1}", s,
+            for chunk, part in _chunks(wmaps, int(warm["maps_per_job"])):
+                jobs.append(Job("warm_start", p, slug(p), chunk, part, f"0-{int(warm['runs']) - 1}", s,
                                 warm_start=True))
 
     rl = studies.get("rl") or {}
@@ -349,7 +349,7 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
     suites.update({k: v for k, v in report.items()})
     exp = Experiment(name=str(config.get("experiment", "experiment")), planners=planners, maps=maps,
                      jobs=jobs, budget_scale=float(budget_scale),
-                     base_seed=int(config.get("base_seed", 0)), cost=dict(config.get("cost") or {}),
+                     base_seed=int(config["base_seed"]), cost=dict(config.get("cost") or {}),
                      suites=suites, maps_file=maps_file, plugins=plugins, config_digest=config_digest,
                      base_dir=str(base_dir))
     if archive_cfg:
