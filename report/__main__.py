@@ -2,6 +2,7 @@
 
     python -m report tables STATS_DIR --out TABLES_DIR
     python -m report figures RUNS.parquet STATS_DIR [--suites SUITES.json] --out FIG_DIR [--maps M1,M2]
+                                                               [--highlight P1,P2]
     python -m report html RUNS.parquet STATS_DIR TABLES_DIR FIG_DIR --out REPORT.html [--link]
     python -m report paper-run RUNS.parquet --out docs/paper_run [--paper-like V.parquet ...]
     python -m report fidelity {run,collect,compare,rank,bootstrap} ...   (docs/fidelity.md)
@@ -29,6 +30,10 @@ def main(argv=None) -> int:
     f.add_argument("--suites", default=None, help="SUITES.json (default: the one recorded by `stats all`)")
     f.add_argument("--out", required=True)
     f.add_argument("--maps", default=None, help="comma-separated maps for the per-map figures (default: all)")
+    f.add_argument("--highlight", default="",
+                   help="comma-separated planners drawn in every per-map figure of their suites, whatever their "
+                        "rank (the convergence plots otherwise draw the top ones) and violin_exclude (the pipeline "
+                        "passes the planners it ranks against a reference archive)")
     h = sub.add_parser("html", help="one HTML report")
     h.add_argument("runs")
     h.add_argument("stats_dir")
@@ -56,7 +61,8 @@ def main(argv=None) -> int:
         from .figures import build_figures
         cfg = load_suites(args.suites) if args.suites else None
         build_figures(runs, args.stats_dir, args.out, cfg=cfg,
-                      maps=args.maps.split(",") if args.maps else None, log=log)
+                      maps=args.maps.split(",") if args.maps else None, log=log,
+                      highlight=[s for s in args.highlight.split(",") if s])
         return 0
     if args.cmd == "html":
         from .html import build_html

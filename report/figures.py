@@ -488,19 +488,27 @@ def bayes_figure(table: pd.DataFrame, title: str, path: Path) -> Path | None:
     ax.tick_params(axis="y", labelsize=8)
     return _save(fig, path)
 
-def _top(stats_dir: Path, suite: str, algs, k: int, with_traces: set) -> list:
+def convergence_planners(stats_dir: Path, suite: str, algs, k: int, with_traces: set,
+                         highlight=()) -> tuple[list, list]:
+    """The planners a suite's convergence plots draw: the ``k`` best by the suite's Friedman mean rank
+    among those with traces, then each planner of ``highlight`` in the suite (with traces) that is
+    not among them. Returns (planners, the highlighted ones added)."""
     p = stats_dir / f"{suite}_friedman.csv"
     cand = [a for a in algs if a in with_traces]
     if p.exists():
         fr = pd.read_csv(p).sort_values("mean_rank")
         cand = [a for a in fr["algorithm"] if a in cand]
-    return cand[:k]
+    top = cand[:k]
+    added = [a for a in highlight if a in algs and a in with_traces and a not in top]
+    return top + added, added
 
 
 def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cfg: dict | None = None,
-                  maps=None, log=print) -> dict:
+                  maps=None, log=print, highlight=()) -> dict:
     """Write every figure the data supports; returns {file name: caption}
-    (also written as ``figures.json``)."""
+    (also written as ``figures.json``). ``highlight``: planners drawn in every per-map figure of
+    their suites (the convergence plots add them to the top ones; ``violin_exclude`` does not apply
+    to them), for a planner ranked against an archive."""
     sd, od = Path(stats_dir), Path(out)
     od.mkdir(parents=True, exist_ok=True)
     manifest = json.loads((sd / "manifest.json").read_text()) if (sd / "manifest.json").exists() else {}
@@ -529,15 +537,17 @@ def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cf
             log(f"figures: suite {name} skipped (fewer than 2 algorithms in the table)")
             continue
         ex, _ = resolve_names(exclude, algs)
-        top = _top(sd, name, algs, top_k, with_traces)
+        ex = [a for a in ex if a not in highlight]
+        top, added = convergence_planners(sd, name, algs, top_k, with_traces, highlight)
+        also = f", and {', '.join(added)}" if added else ""
         for i, m in enumerate(all_maps, 1):
             done(violin(main, m, algs, od / f"violin_{safe(name)}_{safe(m)}.png", exclude=ex),
                  f"{m}: cost of every run of the {name} suite; black line mean, red dashed median"
                  + (f"; left out: {', '.join(ex)}" if ex else "") + "." + rl_note)
             if top:
                 done(convergence(main, m, top, od / f"convergence_{safe(name)}_{safe(m)}.png"),
-                     f"{m}: median best-so-far cost against evaluations (log-log), top {len(top)} of the "
-                     f"{name} suite by Friedman rank among those with traces." + rl_note)
+                     f"{m}: median best-so-far cost against evaluations (log-log), top {len(top) - len(added)} "
+                     f"of the {name} suite by Friedman rank among those with traces{also}." + rl_note)
             done(paths(main, m, algs, od / f"paths_{safe(name)}_{safe(m)}.png"),
                  f"{m}: the median-cost path of each algorithm of the {name} suite (cost in the legend)."
                  + rl_note)

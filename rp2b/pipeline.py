@@ -122,6 +122,18 @@ class Experiment:
         """Whether the job ``key`` takes its runs from the reference archive."""
         return self.reuse is not None and key in set(self.reuse.reused)
 
+    def ranked_against_archive(self) -> list[str]:
+        """With a reference archive, the main-study planners that have jobs to run (a new or changed
+        planner, ranked against the archived ones; the figures draw them whatever their rank), in
+        the experiment's order; without one, none."""
+        if self.reuse is None:
+            return []
+        out: list[str] = []
+        for j in self.jobs:
+            if j.study == "main" and not self.reused(j.key) and j.planner not in out:
+                out.append(j.planner)
+        return out
+
     def job(self, key: str) -> Job:
         for j in self.jobs:
             if j.key == key:

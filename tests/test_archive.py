@@ -152,6 +152,9 @@ def test_a_changed_setting_or_a_new_planner_runs_and_the_rest_is_reused(made, tm
     for p in ("A*", "ArchiveProbe", "QSMODE"):
         assert df.loc[df["planner"] == p, "cost"].tolist() == full.loc[full["planner"] == p, "cost"].tolist()
     assert df.loc[df["planner"] == "DE", "settings"].map(lambda s: json.loads(s)["F"]).eq(0.7).all()
+    # the figures draw the planners that ran (the changed and the new one) whatever their rank
+    assert exp.ranked_against_archive() == ["DE", "GA"]
+    assert resolve(_config(experiment="archtest3b", planners=["DE", "GA"])).ranked_against_archive() == []
 
 
 def test_a_planner_whose_code_changed_runs_again(made, plugin):
@@ -178,6 +181,7 @@ def test_only_names_a_planner_registered_by_name_only(made):
     root, runs, archive = made
     exp = resolve(_config(experiment="archtest5", reference_archive={"path": str(archive), "only": ["CMAES-cma"]}))
     assert [j.planner for j in exp.jobs if not exp.reused(j.key)] == ["CMAES-cma"]
+    assert exp.ranked_against_archive() == ["CMAES-cma"]
 
 
 def test_other_software_or_cpu_means_nothing_is_reused(made, tmp_path):

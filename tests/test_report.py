@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from report.figures import build_figures, safe
+from report.figures import build_figures, convergence_planners, safe
 from report.html import build_html
 from report.paper import median_agreement, paper_medians, paper_table, paper_table3, ranking_agreement
 from report.tables import build_tables, format_value, to_latex, to_markdown
@@ -52,6 +52,35 @@ def test_every_figure_produced_and_non_empty(built):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     caps = json.loads((figs / "figures.json").read_text())
     assert set(expected) <= set(caps) and all(caps[n] for n in expected)
+
+
+def test_convergence_draws_the_top_planners_and_the_highlighted_ones(tmp_path):
+    pd.DataFrame({"algorithm": ["A", "B", "C", "D", "E"], "mean_rank": [3.0, 1.0, 2.0, 5.0, 4.0]}).to_csv(
+        tmp_path / "s_friedman.csv", index=False)
+    algs, traces = ["A", "B", "C", "D", "E"], {"A", "B", "C", "D"}
+    assert convergence_planners(tmp_path, "s", algs, 2, traces) == (["B", "C"], [])
+    # a highlighted planner joins the top ones once, after them; one without traces or outside the
+    # suite cannot be drawn
+    assert convergence_planners(tmp_path, "s", algs, 2, traces, ["D", "C", "E", "Z"]) == (["B", "C", "D"], ["D"])
+
+
+def test_highlighted_planners_are_in_every_per_map_figure(built, tmp_path):
+    runs = built["runs"]
+    cfg = load_suites(None)
+    suite = "metaheuristics"
+    main = runs[(runs["study"] == "main") & runs["planner"].isin(cfg[suite]["algorithms"])]
+    worst = main.groupby("planner")["cost"].mean().idxmax()      # the last by rank, with traces
+    assert len(main.loc[main["planner"] == worst, "trace_fes"].iloc[0])
+    cfg["convergence_top"] = 1
+    cfg["violin_exclude"] = [worst]
+    caps = build_figures(runs, built["root"] / "stats", tmp_path, cfg=cfg, maps=["M22"], log=lambda m: None,
+                         highlight=[worst])
+    assert caps[f"convergence_{suite}_M22.png"].count(worst) == 1
+    assert "left out" not in caps[f"violin_{suite}_M22.png"]
+    plain = build_figures(runs, built["root"] / "stats", tmp_path / "plain", cfg=cfg, maps=["M22"],
+                          log=lambda m: None)
+    assert worst not in plain[f"convergence_{suite}_M22.png"]
+    assert worst in plain[f"violin_{suite}_M22.png"]       # named as left out
 
 
 def test_tables_in_three_formats(built):

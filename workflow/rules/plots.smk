@@ -1,5 +1,6 @@
 # Map gallery, violins, convergence, median paths, Wilcoxon bars, Page trend,
 # sensitivity heatmap and bars, cold vs warm start.
+import shlex
 
 
 rule figures:
@@ -12,5 +13,10 @@ rule figures:
                category="Figures"),
     log:
         f"{LOGS}/figures.log",
+    params:
+        # the planners ranked against a reference archive, drawn in every per-map figure
+        highlight=(" --highlight " + shlex.quote(",".join(EXP.ranked_against_archive())))
+        if EXP.ranked_against_archive() else "",
     shell:
-        "python -m report figures {input.runs} {input.stats} --suites {input.suites} --out {output} > {log} 2>&1"
+        "python -m report figures {input.runs} {input.stats} --suites {input.suites} --out {output}{params.highlight}"
+        " > {log} 2>&1"
