@@ -5,10 +5,11 @@
 - ``evaluate``: ``python -m rp2b evaluate`` end to end against the kernel;
 - ``rl``: QSMODE's and DQSMODE's wall time against MODE's;
 - ``metaheuristics``: each metaheuristic's own work against the time spent scoring its population;
-- ``classical``: the six classical planners' time per map.
+- ``classical``: the six classical planners' time per map;
+- ``per_evaluation``: whole runs' time per evaluation over all 50 maps (CMAES against CMAES-cma).
 
 Each prints ratios against a baseline measured in the same run.
 """
 
 #: The suites, by name (the module of each).
-SUITES = ("cost", "evaluate", "rl", "metaheuristics", "classical")
+SUITES = ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation")

@@ -378,3 +378,19 @@ def test_the_rl_benchmark_takes_the_median_of_repeated_runs(tmp_path, capsys):
         base = next(b for b in rows if b["map"] == r["map"] and b["planner"] == "MODE")
         assert r["ratio"] == r["wall"] / base["wall"]
     assert "median of 2 runs" in capsys.readouterr().out
+
+
+def test_the_per_evaluation_benchmark_sums_whole_runs_over_the_maps(capsys):
+    """``bench --suite per_evaluation``: one full-budget run per map and planner, the evaluations
+    summed (each run uses its map's whole budget), the last planner the ratio's baseline."""
+    from rp2b.cli import main as cli_main
+    from rp2b.maps import get_map
+    from rp2b.problem import Problem
+    assert cli_main(["bench", "--suite", "per_evaluation", "--planners", "DE,GA", "--maps", "M1,M2"]) == 0
+    out = capsys.readouterr().out
+    rows = {ln.split()[0]: ln.split() for ln in out.splitlines() if ln.split()[:1] in (["DE"], ["GA"])}
+    budget = sum(Problem.for_map(get_map(m)).max_fes for m in ("M1", "M2"))
+    assert int(rows["DE"][1]) == int(rows["GA"][1]) == budget
+    assert float(rows["GA"][-1]) == 1.0 and float(rows["DE"][-1]) > 0
+    assert "against GA's" in out
+
