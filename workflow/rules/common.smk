@@ -63,6 +63,12 @@ def plugins_env(wildcards):
     return shlex.quote(",".join(EXP.plugins))
 
 
+def highlight_arg():
+    """``--highlight P1,P2`` for the figures: the planners ranked against a reference archive."""
+    names = EXP.ranked_against_archive()
+    return f" --highlight {shlex.quote(','.join(names))}" if names else ""
+
+
 def suites_digest():
     return hashlib.sha256(json.dumps(EXP.suites, sort_keys=True).encode()).hexdigest()[:16]
 

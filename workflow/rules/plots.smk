@@ -1,6 +1,5 @@
 # Map gallery, violins, convergence, median paths, Wilcoxon bars, Page trend,
 # sensitivity heatmap and bars, cold vs warm start.
-import shlex
 
 
 rule figures:
@@ -15,8 +14,7 @@ rule figures:
         f"{LOGS}/figures.log",
     params:
         # the planners ranked against a reference archive, drawn in every per-map figure
-        highlight=(" --highlight " + shlex.quote(",".join(EXP.ranked_against_archive())))
-        if EXP.ranked_against_archive() else "",
+        highlight=highlight_arg(),
     shell:
         "python -m report figures {input.runs} {input.stats} --suites {input.suites} --out {output}{params.highlight}"
         " > {log} 2>&1"
