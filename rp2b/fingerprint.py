@@ -34,18 +34,33 @@ PROJECT_PACKAGES = ("rp2b", "planners", "baselines")
 LIBRARIES = ("numpy", "scipy", "numba", "llvmlite", "torch", "ompl", "cma", "cmaes", "threadpoolctl")
 
 
+def _vendor() -> str:
+    """The CPU vendor string (GenuineIntel, AuthenticAMD, ...) from /proc/cpuinfo, else ""."""
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("vendor_id"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return ""
+
+
 def cpu_kind() -> str:
-    """"x86-64-v4" on a CPU with AVX-512 (the one the first records were written on), "x86-64-v3"
-    on one with AVX2 but not AVX-512, else "other". numpy's and OpenBLAS's SIMD code paths, torch's
-    CPU kernels and the vectorised math of the compiled kernels round differently between these
-    kinds, and a search carries a last-bit difference on, so a seeded run is bit-identical on one
-    kind of CPU, not across kinds (docs/architecture.md)."""
+    """"x86-64-v4" on an Intel CPU with AVX-512 (the kind the first records were written on),
+    "x86-64-v4-amd" on an AMD CPU with AVX-512, "x86-64-v3" on one with AVX2 but not AVX-512, else
+    "other". numpy's and OpenBLAS's SIMD code paths, torch's CPU kernels and the vectorised math of
+    the compiled kernels round differently between these kinds, and a search carries a last-bit
+    difference on, so a seeded run is bit-identical on one kind of CPU, not across kinds
+    (docs/architecture.md). AVX-512 alone does not decide it: on AMD's AVX-512 CPUs (Zen 4)
+    OpenBLAS runs its Haswell (AVX2) kernels where on Intel's it runs its SkylakeX ones, and the
+    seeded records of CMAES, QSMODE and DQSMODE written on one do not reproduce on the other."""
     try:
         from numpy._core._multiarray_umath import __cpu_features__ as f
     except ImportError:  # pragma: no cover
         return "other"
     if f.get("AVX512F") and f.get("AVX512_SKX"):
-        return "x86-64-v4"
+        return "x86-64-v4-amd" if _vendor() == "AuthenticAMD" else "x86-64-v4"
     if f.get("AVX2") and f.get("FMA3"):
         return "x86-64-v3"
     return "other"

@@ -10,6 +10,7 @@ planner because no named configuration used them (REMOVED below).
 
     python tests/test_named_configurations.py --write FILE   # (re)write the sample at this commit
     python tests/test_named_configurations.py --add FILE NAME ...   # a configuration registered later
+    python tests/test_named_configurations.py --for-this-cpu FILE   # the sample as this kind of CPU gives it
 """
 from __future__ import annotations
 
@@ -157,12 +158,13 @@ def _current_name(stored_name: str) -> str:
 PYTHON_DEPENDENT = {"CMAES-cma"}
 
 
-@pytest.mark.slow
-def test_every_named_configuration_keeps_its_seeded_records():
-    from rp2b.registry import REGISTRY, get_planner, load_all
+def compare(stored: dict) -> tuple[list[str], dict]:
+    """Run every stored configuration as registered now: (what differs from ``stored``, the
+    outcome and cost of every run)."""
+    from rp2b.registry import get_planner, load_all
     load_all()
-    stored = _stored()
     failed = []
+    got = {}
     for name, want in sorted(stored.items()):
         current = _current_name(name)
         if current in PYTHON_DEPENDENT and sys.version_info >= (3, 12):
@@ -181,11 +183,34 @@ def test_every_named_configuration_keeps_its_seeded_records():
                 failed.append(f"{name}: an added setting is not at its default ({added})")
             rec["settings"] = {k: v for k, v in rec["settings"].items() if k not in added}
         o, s = outcome(rec)
+        got[name] = {"outcome": o, "cost": rec["cost"]}
         if o != want["outcome"]:
             failed.append(f"{name}: outcome {o} != {want['outcome']} (cost {rec['cost']} / {want['cost']})")
         removed = REMOVED.get(cls.variant_of or cls.name, set()) | REMOVED.get(cls.name, set())
         if s != want["settings_digest"] and not removed:
             failed.append(f"{name}: settings changed")
+    return failed, got
+
+
+def write_for_this_cpu(path: str) -> None:
+    """The sample's runs as they come out on this kind of CPU (tests/data/README.md): the entries of
+    the x86-64-v4 file with this CPU's outcomes and costs, the settings digests kept, so that the
+    settings are still checked against the sample's."""
+    from rp2b.fingerprint import cpu_kind
+    base = json.loads((HERE / "data" / "named_configuration_records.json").read_text())
+    failed, got = compare(base)
+    bad = [f for f in failed if "outcome" not in f]
+    if bad:
+        raise SystemExit("not written: " + "; ".join(bad))
+    out = {n: {**e, **got.get(n, {})} for n, e in base.items()}
+    Path(path).write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    print(f"{path}: {len(got)} runs on this {cpu_kind()} CPU, {len(failed)} outcomes differ from the "
+          f"x86-64-v4 file's", file=sys.stderr)
+
+
+@pytest.mark.slow
+def test_every_named_configuration_keeps_its_seeded_records():
+    failed, _ = compare(_stored())
     assert not failed, "\n".join(failed)
 
 
@@ -202,6 +227,8 @@ def test_every_named_configuration_is_in_the_sample():
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--write":
         write(sys.argv[2])
+    elif len(sys.argv) == 3 and sys.argv[1] == "--for-this-cpu":
+        write_for_this_cpu(sys.argv[2])
     elif len(sys.argv) > 3 and sys.argv[1] == "--add":
         add(sys.argv[2], sys.argv[3:])
     else:
