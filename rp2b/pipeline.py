@@ -403,10 +403,13 @@ def _plan_reuse(exp: Experiment, cfg: dict) -> None:
         if stray:
             lines = [f"{k}: {why}" for k, why in list(stray.items())[:10]]
             more = f" (and {len(stray) - 10} more)" if len(stray) > 10 else ""
+            cpu = any("cpu_kind" in why for why in stray.values())
+            hint = (" The CPU kind is not the archive's: 'any_cpu: true' (reproduce.sh --any-cpu) takes "
+                    "its runs anyway, as that CPU's." if cpu else "")
             raise ConfigError("config key 'reference_archive.only': these jobs would have to run, but only "
                               f"{', '.join(sorted(only))} may: " + "; ".join(lines) + more
                               + ". Leave out 'only' to run them too, or make the archive again "
-                              "(docs/architecture.md, the run archive)")
+                              "(docs/architecture.md, the run archive)." + hint)
 
 
 def _rl_jobs(rl: dict, registered: list[str], pool: list[str], overrides: dict) -> tuple[list[Job], list[str]]:

@@ -9,6 +9,9 @@
 #                                        # the named planners at the paper's scale, every other
 #                                        # planner's runs taken from the archive (archive/paper;
 #                                        # --archive DIR for another); results in results/paper-archived
+#   bash scripts/reproduce.sh paper --only NAME --any-cpu
+#                                        # the same on another kind of CPU than the archive's: its
+#                                        # runs are then that CPU's, not what this one would give
 # Extra arguments go to snakemake (e.g. --cores 8, --profile profiles/slurm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +20,7 @@ exp=${1:-quick}
 [ -f "config/$exp.yaml" ] || { echo "error: no experiment config/$exp.yaml (have: $(ls config/*.yaml | xargs -n1 basename | sed 's/.yaml//' | tr '\n' ' '))" >&2; exit 2; }
 only=""
 archive=""
+any_cpu=0
 rest=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -24,6 +28,7 @@ while [ $# -gt 0 ]; do
     --only=*) only=${1#--only=}; shift ;;
     --archive) archive=${2:?--archive needs a folder}; shift 2 ;;
     --archive=*) archive=${1#--archive=}; shift ;;
+    --any-cpu) any_cpu=1; shift ;;
     *) rest+=("$1"); shift ;;
   esac
 done
@@ -31,19 +36,22 @@ set -- "${rest[@]+"${rest[@]}"}"
 bash scripts/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
 config="config/$exp.yaml"
+if [ "$any_cpu" = 1 ] && [ -z "$only" ] && [ -z "$archive" ]; then
+  echo "error: --any-cpu applies to runs taken from an archive: give --only NAME[,NAME] or --archive DIR" >&2; exit 2
+fi
 if [ -n "$only" ] || [ -n "$archive" ]; then
   # the experiment with its runs taken from the archive where they match (docs/adding_a_baseline.md)
   archive=${archive:-archive/$exp}
   [ -f "$archive/manifest.json" ] || { echo "error: $archive/manifest.json: no archive there (make one with python -m rp2b archive make, docs/architecture.md)" >&2; exit 2; }
   config="results/$exp-archived.yaml"
   mkdir -p results
-  python - "config/$exp.yaml" "$config" "$exp-archived" "$archive" "$only" <<'PY'
+  python - "config/$exp.yaml" "$config" "$exp-archived" "$archive" "$only" "$any_cpu" <<'PY'
 import sys
 from pathlib import Path
 
 import yaml
 
-src, dst, name, archive, only = sys.argv[1:]
+src, dst, name, archive, only, any_cpu = sys.argv[1:]
 cfg = yaml.safe_load(Path(src).read_text())
 cfg["experiment"] = name
 cfg["description"] = f"{cfg.get('description', src)}; runs from {archive} where they match"
@@ -52,6 +60,8 @@ if cfg.get("maps_file"):
 cfg["reference_archive"] = {"path": str(Path(archive).resolve())}
 if only:
     cfg["reference_archive"]["only"] = [n.strip() for n in only.split(",") if n.strip()]
+if any_cpu == "1":
+    cfg["reference_archive"]["any_cpu"] = True
 Path(dst).write_text(f"# made by scripts/reproduce.sh from {src}\n" + yaml.safe_dump(cfg, sort_keys=False))
 PY
   exp="$exp-archived"

@@ -200,6 +200,9 @@ def test_other_software_or_cpu_means_nothing_is_reused(made, tmp_path):
     assert not resolve(_config(experiment="archtest6", reference_archive=str(a))).reuse.reused
     exp = resolve(_config(experiment="archtest6", reference_archive={"path": str(a), "any_cpu": True}))
     assert not exp.reuse.reasons
+    # with 'only', the refusal says the CPU kind is the reason and how to take the runs anyway
+    with pytest.raises(ConfigError, match=r"cpu_kind some-other-cpu there.*any_cpu: true"):
+        resolve(_config(experiment="archtest6", reference_archive={"path": str(a), "only": ["DE"]}))
 
 
 def test_the_staleness_check_reruns_archived_runs_and_catches_a_changed_result(made, tmp_path):
