@@ -4,7 +4,7 @@
 segments go through the broad-phase grid, the box test and then the exact tests of the pairs that
 pass, with data-dependent loops and branches. This kernel turns the loops round: for every
 obstacle and every segment index it runs over the block's paths (columns of the spline block's
-sample-major (ns, 2 pb) array, contiguous in memory), so that every inner loop is the same
+sample-major (ns, 2 B) array, contiguous in memory), so that every inner loop is the same
 branch-free arithmetic on adjacent paths and compiles to vector instructions (8 doubles per
 instruction with AVX-512).
 
@@ -27,10 +27,12 @@ zero-length segment in the circle test) are masked out exactly as the scalar tes
 No fastmath, as in :mod:`rp2b.kernels`.
 
 The kernel is used by the scoring benchmark (``python -m rp2b bench --suite cost``), which prints
-its rate against the current kernel's. The planners still score with the current kernel: the
-archive of the paper run matches runs by a fingerprint of the code they execute
-(:mod:`rp2b.fingerprint`), so switching them changes every planner's fingerprint and belongs with
-the next paper run and archive (docs/speed.md).
+its rate against the current kernel's. Measured over the 50 maps it is slower (0.69 of the current
+kernel's rate, 0.33 on M50; faster only on maps of 2-5 obstacles, up to 2x): the current kernel's
+broad phase leaves each segment a few candidate obstacles, where this one tests every pair for
+every path (docs/speed.md has the table and why). So the planners score with the current kernel.
+(Switching them would also change every planner's code fingerprint, :mod:`rp2b.fingerprint`, so
+that the archive of the paper run would serve none of their runs until it is made again.)
 """
 from __future__ import annotations
 
