@@ -11,7 +11,7 @@ Commands:
                           (exit 0: ok; 1: the planner failed, record written; 2: bad input)
   run-job ...             one pipeline job: a planner on maps over several runs
   aggregate OUT JOB...    job outputs -> the tidy results table (Parquet)
-  bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical
+  bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical, per_evaluation
   estimate CONFIG         an experiment's jobs, runs and expected time [--cores N] (rp2b/estimate.py)
 """
 from __future__ import annotations
