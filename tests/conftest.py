@@ -10,6 +10,20 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 DATA = Path(__file__).parent / "data"
 
 
+def many_obstacles_map(rng, obstacles: bool = True):
+    """A 20 x 20 map of 150 random obstacles, circles and rectangles (more than 64: several words
+    of the compiled broad phase's bit sets), drawn from ``rng``; with ``obstacles=False`` the same
+    map without them (the obstacles are drawn either way, so ``rng`` advances alike)."""
+    from rp2b.maps import Bounds, Circle, Map, Rectangle
+    obst = []
+    for i in range(150):
+        c = tuple(rng.uniform(-9, 9, 2))
+        obst.append(Circle(c, float(rng.uniform(0.1, 0.8))) if i % 3 else
+                    Rectangle(c, float(rng.uniform(0.1, 2)), float(rng.uniform(0.1, 2))))
+    return Map("T150", "maze", (-10.0, -10.0), (10.0, 10.0), tuple(obst) if obstacles else (),
+               Bounds(-10, 10, -10, 10))
+
+
 @pytest.fixture(scope="session")
 def cost_vectors():
     return json.loads((DATA / "cost_vectors.json").read_text())["vectors"]

@@ -91,14 +91,9 @@ def test_population_sizes_and_blocks(P):
 
 def test_many_obstacles_map():
     """More than 64 obstacles (several words of the compiled broad phase's bit sets)."""
-    from rp2b.maps import Bounds, Circle, Map, Rectangle
+    from conftest import many_obstacles_map
     rng = np.random.default_rng(11)
-    obst = []
-    for i in range(150):
-        c = tuple(rng.uniform(-9, 9, 2))
-        obst.append(Circle(c, float(rng.uniform(0.1, 0.8))) if i % 3 else
-                    Rectangle(c, float(rng.uniform(0.1, 2)), float(rng.uniform(0.1, 2))))
-    m = Map("T150", "maze", (-10.0, -10.0), (10.0, 10.0), tuple(obst), Bounds(-10, 10, -10, 10))
+    m = many_obstacles_map(rng)
     X = rng.uniform(-10, 10, (40, 12, 2))
     a = NumpyCostModel(m).evaluate(X)
     cm = CostModel(m)

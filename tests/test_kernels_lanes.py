@@ -1,10 +1,11 @@
 """The population-parallel kernel (rp2b.kernels_lanes) gives the current kernel's results bit for bit."""
 import numpy as np
 import pytest
+from conftest import many_obstacles_map
 
 from rp2b.cost import CostModel
 from rp2b.kernels_lanes import evaluate_lanes
-from rp2b.maps import Bounds, Circle, Map, Rectangle, builtin_maps, get_map
+from rp2b.maps import Rectangle, builtin_maps, get_map
 
 
 def _both(cm: CostModel, X):
@@ -89,13 +90,8 @@ def test_short_paths_and_sample_counts():
 
 def test_many_obstacles_and_no_obstacles():
     rng = np.random.default_rng(11)
-    obst = []
-    for i in range(150):
-        c = tuple(rng.uniform(-9, 9, 2))
-        obst.append(Circle(c, float(rng.uniform(0.1, 0.8))) if i % 3 else
-                    Rectangle(c, float(rng.uniform(0.1, 2)), float(rng.uniform(0.1, 2))))
-    for obstacles in (tuple(obst), ()):
-        m = Map("T", "maze", (-10.0, -10.0), (10.0, 10.0), obstacles, Bounds(-10, 10, -10, 10))
+    for obstacles in (True, False):
+        m = many_obstacles_map(rng, obstacles)
         cm = CostModel(m)
         X = rng.uniform(-10, 10, (40, 12, 2))
         cur, lanes = _both(cm, X)
