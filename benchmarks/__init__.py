@@ -6,10 +6,12 @@
 - ``rl``: QSMODE's and DQSMODE's wall time against MODE's;
 - ``metaheuristics``: each metaheuristic's own work against the time spent scoring its population;
 - ``classical``: the six classical planners' time per map;
-- ``per_evaluation``: whole runs' time per evaluation over all 50 maps (CMAES against CMAES-cma).
+- ``per_evaluation``: whole runs' time per evaluation over all 50 maps (CMAES against CMAES-cma);
+- ``compiled_share``: the compiled kernels' share of whole runs, the bound on what fusing the
+  Python layer could gain.
 
 Each prints ratios against a baseline measured in the same run.
 """
 
 #: The suites, by name (the module of each).
-SUITES = ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation")
+SUITES = ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation", "compiled_share")

@@ -11,8 +11,10 @@ Commands:
                           (exit 0: ok; 1: the planner failed, record written; 2: bad input)
   run-job ...             one pipeline job: a planner on maps over several runs
   aggregate OUT JOB...    job outputs -> the tidy results table (Parquet)
-  bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical, per_evaluation
+  bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical, per_evaluation,
+                          compiled_share
   estimate CONFIG         an experiment's jobs, runs and expected time [--cores N] (rp2b/estimate.py)
+                          [--measure-times OUT]: time its planners here first
 """
 from __future__ import annotations
 
@@ -208,7 +210,7 @@ def cmd_estimate(args) -> int:
 #: The speed benchmarks: the ``benchmarks`` package, one module per suite (loaded by name, as the
 #: registry loads the planner packages).
 BENCH_SUITES = {s: f"benchmarks.{s}"
-                for s in ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation")}
+                for s in ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation", "compiled_share")}
 
 
 def cmd_bench(args, rest) -> int:
@@ -315,7 +317,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="measure the CPU seconds of a job process's start-up here and use them")
     sp.add_argument("--write-times", metavar="OUT", help="write a per-run time table instead")
     sp.add_argument("--from", dest="source", metavar="RUNS.parquet", help="with --write-times: the runs")
-    sp.add_argument("--note", help="with --write-times: the machine or circumstances, for the header")
+    sp.add_argument("--note", help="with --write-times or --measure-times: the machine or circumstances, "
+                                   "for the header")
+    sp.add_argument("--measure-times", metavar="OUT",
+                    help="time one full-budget run of every planner of CONFIG on each of its maps here, "
+                         "and write the per-run time table OUT")
+    sp.add_argument("--parallel", type=int, default=2, help="with --measure-times: runs at a time (default 2)")
+    sp.add_argument("--seed", type=int, default=0, help="with --measure-times: the runs' seed (default 0)")
     sp = sub.add_parser("bench", help="speed benchmarks (extra arguments go to the suite)")
     sp.add_argument("--suite", choices=sorted(BENCH_SUITES), default="cost")
     return p

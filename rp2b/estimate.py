@@ -15,10 +15,18 @@ a resumed experiment says what is left.
 
     python -m rp2b estimate config/paper.yaml [--cores 2] [--times FILE] [--results DIR]
     python -m rp2b estimate --write-times rp2b/data/run_times.csv --from results/paper/runs.parquet
+    python -m rp2b estimate config/paper.yaml --measure-times rp2b/data/run_times.csv [--parallel 2]
+
+``--measure-times`` makes the table on this machine without running the experiment: one run of
+every planner the experiment's jobs name on each of its maps, at the full budget, ``--parallel``
+processes at a time (two, as the experiment runs on this machine's two cores), nothing else
+running (:func:`measure_times`). One run per (planner, map) is 1/30 of the paper experiment's
+main study, a few CPU minutes.
 """
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,7 +36,7 @@ import pandas as pd
 from .pipeline import VARIANT_STUDIES, Experiment, Job
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
-           "runs_done", "measure_startup"]
+           "runs_done", "measure_startup", "measure_times"]
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
@@ -63,6 +71,51 @@ def measure_startup(repeat: int = 3) -> float:
         _child_cpu(cmd(os.path.join(d, "warm")))
         starts = sorted(_child_cpu(cmd(os.path.join(d, f"s{i}"))) for i in range(max(1, int(repeat))))
     return starts[len(starts) // 2]
+
+
+_warmed: set = set()
+
+
+def _timed_run(task: tuple[str, str, int]) -> tuple[str, str, float, float, str]:
+    """One full-budget run of (planner, map, seed): (planner, map, wall s, CPU s, status). The
+    planner's first run in a process is preceded by a short one that loads its compiled kernels."""
+    import time
+    from .runner import run
+    planner, map_id, seed = task
+    if planner not in _warmed:
+        run(planner, "M3", seed=seed, budget_scale=0.02)
+        _warmed.add(planner)
+    c0 = time.process_time()
+    r = run(planner, map_id, seed=seed)
+    return planner, map_id, float(r.wall_time), time.process_time() - c0, r.status
+
+
+def measure_times(planners, maps, *, parallel: int = 2, seed: int = 0, log=print) -> pd.DataFrame:
+    """Seconds of one full-budget run of each planner on each map, measured here: ``parallel``
+    worker processes take the (planner, map) pairs, longest planners first, so the machine is
+    as loaded as in an experiment with that many jobs at a time. Columns planner, map, seconds
+    (the run's wall time, the quantity :func:`times_from_runs` takes from records), cpu, runs (1)."""
+    import multiprocessing as mp
+    import os
+    import time
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    tasks = [(p, m, int(seed)) for p in planners for m in maps]
+    # the largest maps first, so the pool's last tasks are short and no worker idles long at the end
+    order = {m: i for i, m in enumerate(maps)}
+    tasks.sort(key=lambda t: -order[t[1]])
+    rows, t0 = [], time.perf_counter()
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+    with ctx.Pool(max(1, int(parallel)), maxtasksperchild=None) as pool:
+        for i, (p, m, wall, cpu, status) in enumerate(pool.imap_unordered(_timed_run, tasks, chunksize=1), 1):
+            if status != "ok":
+                raise RuntimeError(f"measuring run times: {p} on {m} (seed {seed}) ended with status {status!r}")
+            rows.append({"planner": p, "map": m, "seconds": wall, "cpu": cpu, "runs": 1})
+            if i % 50 == 0 or i == len(tasks):
+                log(f"  {i}/{len(tasks)} runs measured ({time.perf_counter() - t0:.0f} s)")
+    out = pd.DataFrame(rows)
+    out["_p"] = out["planner"].map({p: i for i, p in enumerate(planners)})
+    out["_m"] = out["map"].map(order)
+    return out.sort_values(["_p", "_m"]).drop(columns=["_p", "_m"]).reset_index(drop=True)
 
 
 @dataclass
@@ -203,13 +256,66 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
     return est
 
 
-def main(args) -> int:
+def _load_experiment(config: str):
+    """(experiment, None) or (None, the error message) for a config path."""
     import yaml
 
     from .pipeline import ConfigError, resolve
+    cfg_path = Path(config)
+    if not cfg_path.exists():
+        return None, f"error: {cfg_path}: no such experiment config"
+    try:
+        return resolve(yaml.safe_load(cfg_path.read_text()), base_dir=cfg_path.parent.parent), None
+    except ConfigError as e:
+        return None, f"error: {cfg_path}: {e}"
+
+
+def _measure_main(args) -> int:
+    import platform
+    import time
+    if not args.config:
+        print("error: --measure-times needs the experiment config whose planners and maps to time")
+        return 2
+    exp, err = _load_experiment(args.config)
+    if err:
+        print(err)
+        return 2
+    planners = sorted({j.planner for j in exp.jobs})
+    maps = list(dict.fromkeys(m for j in exp.jobs for m in j.maps))
+    from .fingerprint import cpu_kind
+    print(f"timing {len(planners)} planners x {len(maps)} maps, one full-budget run each, "
+          f"{args.parallel} at a time (nothing else should run)", flush=True)
+    t0, c0 = time.perf_counter(), time.process_time()
+    t = measure_times(planners, maps, parallel=args.parallel, seed=args.seed,
+                      log=lambda line: print(line, flush=True))
+    from .runner import software_versions
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    src = (f"Wall seconds of one run at the full budget, per (planner, map), measured on {cpu} "
+           f"({cpu_kind()}, {os.cpu_count()} cores), {args.parallel} runs at a time, nothing else running\n"
+           f"(seed {args.seed}; {len(t)} runs: every planner of {args.config}'s jobs on its {len(maps)} maps; "
+           f"{args.note or 'an otherwise idle machine'}).\n"
+           f"Made with: python -m rp2b estimate {args.config} --measure-times {args.measure_times} "
+           f"--parallel {args.parallel}\n"
+           f"Software: {', '.join(f'{k} {v}' for k, v in sorted(software_versions().items()))}")
+    write_times(t, args.measure_times, src)
+    print(f"{args.measure_times}: {len(t)} planner-map times, {t['cpu'].sum() / 60:.1f} CPU min of runs, "
+          f"{(time.perf_counter() - t0) / 60:.1f} min wall")
+    return 0
+
+
+def main(args) -> int:
     if getattr(args, "measure_startup", False):
         args.startup = measure_startup()
         print(f"start-up CPU per job process: {args.startup:.2f} s (median of 3; the estimate below uses it)")
+    if getattr(args, "measure_times", None):
+        return _measure_main(args)
     if args.write_times:
         if not args.source:
             print("error: --write-times needs --from RUNS.parquet (a finished experiment's tidy table)")
@@ -228,14 +334,9 @@ def main(args) -> int:
     if not args.config:
         print("error: give an experiment config (config/NAME.yaml)")
         return 2
-    cfg_path = Path(args.config)
-    if not cfg_path.exists():
-        print(f"error: {cfg_path}: no such experiment config")
-        return 2
-    try:
-        exp = resolve(yaml.safe_load(cfg_path.read_text()), base_dir=cfg_path.parent.parent)
-    except ConfigError as e:
-        print(f"error: {cfg_path}: {e}")
+    exp, err = _load_experiment(args.config)
+    if err:
+        print(err)
         return 2
     tpath = Path(args.times) if args.times else RUN_TIMES
     if not tpath.exists():

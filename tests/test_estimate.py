@@ -100,3 +100,31 @@ def test_start_up_is_measured_on_a_job_process_that_does_almost_nothing():
     from rp2b.estimate import measure_startup
     s = measure_startup(repeat=1)
     assert 0.05 < s < 60          # an interpreter, the imports and the cached kernels: seconds, not minutes
+
+
+def test_times_measured_here_are_one_full_budget_run_per_planner_and_map(tmp_path):
+    from rp2b.estimate import measure_times
+    from rp2b.runner import run
+    lines = []
+    t = measure_times(["A*", "DE"], ["M1", "M2"], parallel=2, seed=3, log=lines.append)
+    assert t[["planner", "map"]].values.tolist() == [["A*", "M1"], ["A*", "M2"], ["DE", "M1"], ["DE", "M2"]]
+    assert (t["seconds"] > 0).all() and (t["cpu"] > 0).all() and (t["runs"] == 1).all()
+    assert lines[-1].startswith("  4/4 runs measured")
+    # the runs are the full-budget runs of that seed: a re-run takes the same evaluations and ends alike,
+    # and its time is of the same order (not a fraction of the budget)
+    r = run("DE", "M2", seed=3)
+    de_m2 = float(t.loc[(t["planner"] == "DE") & (t["map"] == "M2"), "seconds"].iloc[0])
+    assert r.fes_used == r.budget and 0.2 < de_m2 / r.wall_time < 5
+    # the table it writes is one the estimate reads
+    write_times(t, tmp_path / "t.csv", "measured in a test")
+    back, source = load_times(tmp_path / "t.csv")
+    e = estimate(_exp(budget_scale=1.0), back, startup_s=0.0)
+    assert not e.missing and e.work_s["main"] == pytest.approx(3 * back["seconds"].sum())
+    assert back["seconds"].tolist() == pytest.approx(t["seconds"].tolist(), rel=1e-3)   # 4 digits kept
+
+
+def test_measuring_times_needs_an_experiment(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "rp2b", "estimate", "--measure-times", str(tmp_path / "t.csv")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "--measure-times needs the experiment config" in r.stdout
+    assert not (tmp_path / "t.csv").exists()
