@@ -16,8 +16,13 @@ conservative. Printed per planner: evaluations, CPU seconds, the kernels' second
 CPU time per evaluation now and with the Python layer gone (the kernels' time per evaluation), and
 their ratio, the largest speed-up a bit-identical fusion could give.
 
+With ``--experiment CONFIG`` the shares are applied to the experiment's estimate
+(:mod:`rp2b.estimate`, the per-run time table ``rp2b/data/run_times.csv``): its CPU time today and
+with the measured planners' Python layer gone, the others' times unchanged (and named). For the
+paper experiment that says whether fusing the Python layer alone could bring it within a target.
+
 Run: ``python -m rp2b bench --suite compiled_share [--planners DQSMODE,QSMODE,MODE,DE]
-[--maps M1,M2|all] [--seed 0] [--top 8]``.
+[--maps M1,M2|all] [--seed 0] [--top 8] [--experiment config/paper.yaml] [--cores 2]``.
 """
 from __future__ import annotations
 
@@ -94,6 +99,10 @@ def main(argv=None) -> int:
     ap.add_argument("--maps", default=DEFAULT_MAPS, help=f"comma-separated maps or 'all' (default {DEFAULT_MAPS})")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--top", type=int, default=6, help="kernels listed per planner (default 6)")
+    ap.add_argument("--experiment", metavar="CONFIG",
+                    help="also the experiment's estimated time today and with the measured planners' Python "
+                         "layer gone (the per-run time table rp2b/data/run_times.csv)")
+    ap.add_argument("--cores", type=int, default=2, help="with --experiment: cores for the wall time (default 2)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from rp2b.maps import map_ids
@@ -124,7 +133,36 @@ def main(argv=None) -> int:
         if top:
             print(f"{n} kernels (share of the CPU time): "
                   + ", ".join(f"{k.rsplit('.', 1)[-1]} {v / r['cpu']:.1%}" for k, v in top))
+    if args.experiment:
+        print(experiment_floor(args.experiment, {n: rows[n]["kernels"] / rows[n]["cpu"] for n in names
+                                                 if rows[n]["cpu"] > 0}, args.cores))
     return 0
+
+
+def experiment_floor(config: str, shares: dict[str, float], cores: int = 2) -> str:
+    """The experiment's estimate with the time table as it is, and with each planner of ``shares``
+    at that fraction of its time (its kernels only)."""
+    from rp2b.estimate import _load_experiment, estimate, load_times
+    exp, err = _load_experiment(config)
+    if err:
+        raise SystemExit(err)
+    times, _ = load_times()
+    now = estimate(exp, times, startup_s=0.0)
+    floor_t = times.copy()
+    factor = floor_t["planner"].map(shares).fillna(1.0)
+    floor_t["seconds"] = floor_t["seconds"] * factor
+    floor = estimate(exp, floor_t, startup_s=0.0)
+    kept = sorted(set(j.planner for j in exp.jobs) - set(shares))
+    lines = [f"{config}: the runs' estimated CPU time (rp2b/data/run_times.csv; start-up left out)",
+             f"  today:                                   {now.cpu_s / 3600:5.2f} CPU h, "
+             f"{now.wall_s(cores) / 3600:4.2f} h on {cores} cores",
+             f"  {', '.join(shares)} at their kernels' time: {floor.cpu_s / 3600:5.2f} CPU h, "
+             f"{floor.wall_s(cores) / 3600:4.2f} h on {cores} cores",
+             "  by study (today -> floor): " + ", ".join(
+                 f"{k} {now.work_s[k] / 3600:.2f} -> {floor.work_s.get(k, 0.0) / 3600:.2f}" for k in now.work_s)]
+    if kept:
+        lines.append(f"  at today's time: {', '.join(kept)}")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":     # pragma: no cover

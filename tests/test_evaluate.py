@@ -394,3 +394,24 @@ def test_the_per_evaluation_benchmark_sums_whole_runs_over_the_maps(capsys):
     assert float(rows["GA"][-1]) == 1.0 and float(rows["DE"][-1]) > 0
     assert "against GA's" in out
 
+
+
+def test_the_compiled_share_benchmark_finds_the_kernels_of_a_run(capsys):
+    """``bench --suite compiled_share``: the compiled kernels' seconds come from a profiled repeat of
+    the same full-budget runs; the scoring kernel is among them, and they are part of the CPU time."""
+    from benchmarks.compiled_share import compiled_share, kernel_keys
+    from rp2b.cli import main as cli_main
+    from rp2b.maps import get_map
+    from rp2b.problem import Problem
+    import rp2b.kernels  # noqa: F401  (the scoring kernel's module, loaded)
+    assert "rp2b.kernels.batch_spline_eval_bp" in kernel_keys().values()
+    r = compiled_share("MODE", ["M1", "M2"])
+    assert r["fes"] == sum(Problem.for_map(get_map(m)).max_fes for m in ("M1", "M2"))
+    assert "rp2b.kernels.batch_spline_eval_bp" in r["by_name"]
+    assert 0 < r["kernels"] < r["profiled"] and r["kernels"] == pytest.approx(sum(r["by_name"].values()))
+    assert cli_main(["bench", "--suite", "compiled_share", "--planners", "DE", "--maps", "M1"]) == 0
+    out = capsys.readouterr().out
+    row = next(ln.split() for ln in out.splitlines() if ln.startswith("DE "))
+    share = float(row[4].rstrip("%")) / 100
+    assert 0 < share < 1 and float(row[-1].rstrip("x")) == pytest.approx(1 / share, rel=0.02)
+    assert "batch_spline_eval_bp" in out
