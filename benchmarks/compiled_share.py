@@ -8,13 +8,16 @@ share bounds what any such rewrite can gain: a planner whose kernels take a frac
 can become at most 1 / k times faster without faster kernels.
 
 Each planner runs once per map at the full budget (seed ``--seed``), twice: once plainly, for its
-CPU time, and once under ``cProfile``, whose per-function totals give the time inside each compiled
-kernel (a compiled call is one profiled call: its total is its own time, the profiler's overhead
-lands on the Python side). The kernels' time includes the cost of entering them from Python
-(argument unboxing), part of which a fused rewrite would save too, so the bound is a little
-conservative. Printed per planner: evaluations, CPU seconds, the kernels' seconds and share, the
-CPU time per evaluation now and with the Python layer gone (the kernels' time per evaluation), and
-their ratio, the largest speed-up a bit-identical fusion could give.
+CPU time, and once with every compiled kernel a planner calls from Python wrapped by a timer (the
+numba dispatchers that the rp2b, planners and baselines modules hold, and SciPy's SLSQP routine),
+which sums the time inside each. The two runs do the same work (same seed, and the wrapped run's
+records are checked to equal the plain run's). A kernel's time includes the cost of entering it
+from Python (argument unboxing), part of which a fused rewrite would save too, so the bound is a
+little conservative. (A profiler is no use here: its per-call overhead lands partly inside the
+compiled calls, and with thousands of short calls per run it inflates them past the run's own
+time.) Printed per planner: evaluations, CPU seconds, the kernels' seconds and share, the CPU time
+per evaluation now and with the Python layer gone (the kernels' time per evaluation), and their
+ratio, the largest speed-up a bit-identical fusion could give.
 
 With ``--experiment CONFIG`` the shares are applied to the experiment's estimate
 (:mod:`rp2b.estimate`, the per-run time table ``rp2b/data/run_times.csv``): its CPU time today and
@@ -27,68 +30,89 @@ Run: ``python -m rp2b bench --suite compiled_share [--planners DQSMODE,QSMODE,MO
 from __future__ import annotations
 
 import argparse
-import cProfile
+import json
 import os
-import pstats
 import sys
 import time
 
-__all__ = ["main", "kernel_keys", "compiled_share"]
+__all__ = ["main", "kernels", "timed_kernels", "compiled_share", "experiment_floor"]
 
 DEFAULT_MAPS = "M10,M22,M30,M40,M50"
-#: compiled routines outside this project's numba kernels that a planner calls from Python and
-#: that a rewrite would keep (pstats names them by a pseudo file "~" and their repr)
-OTHER_KERNELS = ("scipy.optimize._slsqplib.slsqp",)
+#: compiled routines outside this project's numba kernels that planners call from Python and that
+#: a rewrite would keep: (module, attribute)
+OTHER_KERNELS = (("scipy.optimize._slsqp_py", "slsqp"),)
 
 
-def kernel_keys() -> dict[tuple[str, int, str], str]:
-    """pstats keys (file, first line, name) of every numba dispatcher of the loaded rp2b, planners
-    and baselines modules, with a readable name."""
+def kernels() -> list[tuple[object, str, object, str]]:
+    """(module, attribute, compiled callable, readable name) of every numba dispatcher held by a
+    loaded rp2b, planners or baselines module, and of :data:`OTHER_KERNELS`."""
+    import importlib
+
     from numba.core.dispatcher import Dispatcher
-    keys = {}
+    out = []
     for modname, mod in list(sys.modules.items()):
-        if mod is None or not modname.split(".")[0] in ("rp2b", "planners", "baselines"):
+        if mod is None or modname.split(".")[0] not in ("rp2b", "planners", "baselines"):
             continue
-        for obj in list(vars(mod).values()):
+        for attr, obj in list(vars(mod).items()):
             if isinstance(obj, Dispatcher):
-                code = obj.py_func.__code__
-                keys[(code.co_filename, code.co_firstlineno, code.co_name)] = \
-                    f"{obj.py_func.__module__}.{code.co_name}"
-    return keys
+                out.append((mod, attr, obj, f"{obj.py_func.__module__}.{obj.py_func.__name__}"))
+    for modname, attr in OTHER_KERNELS:
+        mod = importlib.import_module(modname)
+        out.append((mod, attr, getattr(mod, attr), f"{modname}.{attr}"))
+    return out
 
 
-def _is_other_kernel(key) -> bool:
-    return key[0] == "~" and any(name in key[2] for name in OTHER_KERNELS)
+class timed_kernels:
+    """Within the block, every kernel of :func:`kernels` called from Python adds its time to
+    ``seconds[name]`` (the module attributes are replaced by timing wrappers, then restored).
+    Compiled code calling a kernel is unaffected: numba resolved those calls when it compiled."""
+
+    def __init__(self):
+        self.seconds: dict[str, float] = {}
+        self._saved = []
+
+    def __enter__(self):
+        clock = time.perf_counter
+        for mod, attr, fn, name in kernels():
+            self.seconds.setdefault(name, 0.0)
+
+            def wrapper(*a, _fn=fn, _name=name, **k):
+                t = clock()
+                try:
+                    return _fn(*a, **k)
+                finally:
+                    self.seconds[_name] += clock() - t
+            self._saved.append((mod, attr, fn))
+            setattr(mod, attr, wrapper)
+        return self
+
+    def __exit__(self, *exc):
+        for mod, attr, fn in reversed(self._saved):
+            setattr(mod, attr, fn)
+        self._saved.clear()
+        return False
 
 
 def compiled_share(planner: str, maps, seed: int = 0) -> dict:
     """CPU seconds of one full-budget run of ``planner`` per map (summed), the seconds inside
-    compiled kernels (from a profiled repeat of the same runs), the evaluations, and the kernels'
+    compiled kernels (from a timed repeat of the same runs), the evaluations, and the kernels'
     seconds by name."""
     from rp2b.runner import run
     run(planner, "M3", seed=seed, budget_scale=0.02)      # imports and compiled kernels loaded first
-    cpu, fes = 0.0, 0
+    cpu, fes, plain = 0.0, 0, {}
     for m in maps:
         c0 = time.process_time()
         r = run(planner, m, seed=seed)
         cpu += time.process_time() - c0
         fes += int(r.fes_used)
-    prof = cProfile.Profile(time.process_time)
-    for m in maps:
-        prof.enable()
-        run(planner, m, seed=seed)
-        prof.disable()
-    keys = kernel_keys()
-    by_name: dict[str, float] = {}
-    profiled = 0.0
-    for key, (_cc, _nc, tottime, _ct, _callers) in pstats.Stats(prof).stats.items():
-        profiled += tottime
-        if key in keys:
-            by_name[keys[key]] = by_name.get(keys[key], 0.0) + tottime
-        elif _is_other_kernel(key):
-            by_name[key[2]] = by_name.get(key[2], 0.0) + tottime
-    return {"cpu": cpu, "fes": fes, "kernels": sum(by_name.values()), "profiled": profiled,
-            "by_name": dict(sorted(by_name.items(), key=lambda kv: -kv[1]))}
+        plain[m] = json.dumps(r.comparable(), sort_keys=True, default=str)
+    with timed_kernels() as tk:
+        for m in maps:
+            r = run(planner, m, seed=seed)
+            if json.dumps(r.comparable(), sort_keys=True, default=str) != plain[m]:
+                raise RuntimeError(f"{planner} on {m}: the timed run's record differs from the plain run's")
+    by_name = {k: v for k, v in sorted(tk.seconds.items(), key=lambda kv: -kv[1]) if v > 0}
+    return {"cpu": cpu, "fes": fes, "kernels": sum(by_name.values()), "by_name": by_name}
 
 
 def main(argv=None) -> int:
@@ -124,7 +148,7 @@ def main(argv=None) -> int:
         k_us = share * us
         print(f"{n:<11}{r['fes']:>12}{r['cpu']:>8.1f}{r['kernels']:>11.1f}{share:>7.1%}"
               f"{us:>9.2f}{k_us:>17.2f}{(us / k_us if k_us else float('inf')):>6.2f}x")
-    print("share: the compiled kernels' seconds (profiled) over the plain runs' CPU time; kernels us/eval: "
+    print("share: the compiled kernels' seconds (timed) over the plain runs' CPU time; kernels us/eval: "
           "the CPU time per evaluation if the Python layer cost nothing; bound: today's time over that, the largest speed-up a "
           "bit-identical fusion of the Python layer could give with today's kernels")
     for n in names:

@@ -143,7 +143,8 @@ class Estimate:
         lines = [f"{self.jobs} jobs, {self.runs} runs{done}",
                  f"estimated work {self.cpu_s / 3600:.1f} CPU h ({studies + '; ' if studies else ''}"
                  f"start-up {self.startup_s / 3600:.2f}): "
-                 f"about {_hours(self.wall_s(cores))} wall on {cores} core{'s' if cores != 1 else ''}"]
+                 f"about {_hours(self.wall_s(cores))} wall on {cores} core{'s' if cores != 1 else ''} "
+                 f"for the runs (the aggregation, statistics, figures and report after them come on top)"]
         if source:
             lines.append(f"(per-run times: {source})")
         if self.missing:

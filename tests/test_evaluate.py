@@ -397,18 +397,27 @@ def test_the_per_evaluation_benchmark_sums_whole_runs_over_the_maps(capsys):
 
 
 def test_the_compiled_share_benchmark_finds_the_kernels_of_a_run(capsys):
-    """``bench --suite compiled_share``: the compiled kernels' seconds come from a profiled repeat of
-    the same full-budget runs; the scoring kernel is among them, and they are part of the CPU time."""
-    from benchmarks.compiled_share import compiled_share, kernel_keys
+    """``bench --suite compiled_share``: the compiled kernels' seconds come from a timed repeat of
+    the same full-budget runs (checked to give the same records); the scoring kernel is among them,
+    they are part of the CPU time, and the wrappers are gone afterwards."""
+    from benchmarks.compiled_share import compiled_share, kernels, timed_kernels
     from rp2b.cli import main as cli_main
     from rp2b.maps import get_map
     from rp2b.problem import Problem
     import rp2b.kernels  # noqa: F401  (the scoring kernel's module, loaded)
-    assert "rp2b.kernels.batch_spline_eval_bp" in kernel_keys().values()
+    before = {(id(mod), attr): fn for mod, attr, fn, _ in kernels()}
+    assert "rp2b.kernels.batch_spline_eval_bp" in {name for *_, name in kernels()}
+    assert "scipy.optimize._slsqp_py.slsqp" in {name for *_, name in kernels()}
     r = compiled_share("MODE", ["M1", "M2"])
     assert r["fes"] == sum(Problem.for_map(get_map(m)).max_fes for m in ("M1", "M2"))
     assert "rp2b.kernels.batch_spline_eval_bp" in r["by_name"]
-    assert 0 < r["kernels"] < r["profiled"] and r["kernels"] == pytest.approx(sum(r["by_name"].values()))
+    assert 0 < r["kernels"] < r["cpu"] and r["kernels"] == pytest.approx(sum(r["by_name"].values()))
+    after = {(id(mod), attr): fn for mod, attr, fn, _ in kernels()}
+    assert all(after[k] is fn for k, fn in before.items())          # every wrapper removed again
+    with timed_kernels() as tk:
+        import rp2b.kernels as K
+        assert K.batch_spline_eval_bp is not before[(id(K), "batch_spline_eval_bp")]
+    assert tk.seconds["rp2b.kernels.batch_spline_eval_bp"] == 0.0
     assert cli_main(["bench", "--suite", "compiled_share", "--planners", "DE", "--maps", "M1"]) == 0
     out = capsys.readouterr().out
     row = next(ln.split() for ln in out.splitlines() if ln.startswith("DE "))
