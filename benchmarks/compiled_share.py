@@ -7,17 +7,22 @@ kept bit for bit, can remove the Python layer but not the kernels' own arithmeti
 share bounds what any such rewrite can gain: a planner whose kernels take a fraction k of its time
 can become at most 1 / k times faster without faster kernels.
 
-Each planner runs once per map at the full budget (seed ``--seed``), twice: once plainly, for its
-CPU time, and once with every compiled kernel a planner calls from Python wrapped by a timer (the
-numba dispatchers that the rp2b, planners and baselines modules hold, and SciPy's SLSQP routine),
-which sums the time inside each. The two runs do the same work (same seed, and the wrapped run's
-records are checked to equal the plain run's). A kernel's time includes the cost of entering it
-from Python (argument unboxing), part of which a fused rewrite would save too, so the bound is a
-little conservative. (A profiler is no use here: its per-call overhead lands partly inside the
-compiled calls, and with thousands of short calls per run it inflates them past the run's own
-time.) Printed per planner: evaluations, CPU seconds, the kernels' seconds and share, the CPU time
-per evaluation now and with the Python layer gone (the kernels' time per evaluation), and their
-ratio, the largest speed-up a bit-identical fusion could give.
+Each planner runs once per map at the full budget (seed ``--seed``) with every compiled kernel it
+calls from Python wrapped by a timer (the numba dispatchers that the rp2b, planners and baselines
+modules hold, and SciPy's SLSQP routine), which sums the time inside each; the run's CPU time and
+its kernels' time come from the same runs, so a host whose speed drifts from minute to minute (as
+this shared machine's does, by tens of per cent) moves both together. A wrapper (two reads of the
+process's CPU clock) costs about a microsecond per call, about 1 % of a run. A plain run on
+the first map checks that the timed run's record is the same. A kernel's time includes the cost
+of entering it from Python (argument unboxing), part of which a fused rewrite would save too, so
+the bound is a little conservative. (A profiler is no use here: its per-call overhead lands partly inside the compiled
+calls, and with thousands of short calls per run it inflated QSMODE's kernels past the run's own
+time.) Work done by other compiled libraries called from Python (NumPy's functions, torch's
+operators) counts as the Python layer, so for a planner whose work is mostly such calls (the
+torch network of DQSMODE-literal) the bound overstates what a rewrite could gain. Printed per
+planner: evaluations, CPU seconds, the kernels' seconds and share, the CPU time per evaluation now
+and with the Python layer gone (the kernels' time per evaluation), and their ratio, the largest
+speed-up a bit-identical fusion could give.
 
 With ``--experiment CONFIG`` the shares are applied to the experiment's estimate
 (:mod:`rp2b.estimate`, the per-run time table ``rp2b/data/run_times.csv``): its CPU time today and
@@ -72,7 +77,7 @@ class timed_kernels:
         self._saved = []
 
     def __enter__(self):
-        clock = time.perf_counter
+        clock = time.process_time      # the runs' own clock: a kernel's share stays <= 1
         for mod, attr, fn, name in kernels():
             self.seconds.setdefault(name, 0.0)
 
@@ -94,22 +99,21 @@ class timed_kernels:
 
 
 def compiled_share(planner: str, maps, seed: int = 0) -> dict:
-    """CPU seconds of one full-budget run of ``planner`` per map (summed), the seconds inside
-    compiled kernels (from a timed repeat of the same runs), the evaluations, and the kernels'
-    seconds by name."""
+    """CPU seconds of one full-budget run of ``planner`` per map (summed), the seconds inside its
+    compiled kernels in the same runs, the evaluations, and the kernels' seconds by name. Both
+    times come from the same runs, so a machine whose speed drifts (a shared host) moves them
+    together; a plain run on the first map checks that the timed runs give the same records."""
     from rp2b.runner import run
     run(planner, "M3", seed=seed, budget_scale=0.02)      # imports and compiled kernels loaded first
-    cpu, fes, plain = 0.0, 0, {}
-    for m in maps:
-        c0 = time.process_time()
-        r = run(planner, m, seed=seed)
-        cpu += time.process_time() - c0
-        fes += int(r.fes_used)
-        plain[m] = json.dumps(r.comparable(), sort_keys=True, default=str)
+    plain = json.dumps(run(planner, maps[0], seed=seed).comparable(), sort_keys=True, default=str)
+    cpu, fes = 0.0, 0
     with timed_kernels() as tk:
-        for m in maps:
+        for k, m in enumerate(maps):
+            c0 = time.process_time()
             r = run(planner, m, seed=seed)
-            if json.dumps(r.comparable(), sort_keys=True, default=str) != plain[m]:
+            cpu += time.process_time() - c0
+            fes += int(r.fes_used)
+            if k == 0 and json.dumps(r.comparable(), sort_keys=True, default=str) != plain:
                 raise RuntimeError(f"{planner} on {m}: the timed run's record differs from the plain run's")
     by_name = {k: v for k, v in sorted(tk.seconds.items(), key=lambda kv: -kv[1]) if v > 0}
     return {"cpu": cpu, "fes": fes, "kernels": sum(by_name.values()), "by_name": by_name}
@@ -134,7 +138,7 @@ def main(argv=None) -> int:
     names = [s for s in args.planners.split(",") if s]
     print(f"{len(maps)} maps ({', '.join(maps) if len(maps) <= 10 else 'all 50'}), one run each at the full "
           f"budget (seed {args.seed}), one process", flush=True)
-    head = (f"{'planner':<11}{'evaluations':>12}{'CPU s':>8}{'kernels s':>11}{'share':>7}"
+    head = (f"{'planner':<15}{'evaluations':>12}{'CPU s':>8}{'kernels s':>11}{'share':>7}"
             f"{'us/eval':>9}{'kernels us/eval':>17}{'bound':>7}")
     rows = {}
     for n in names:
@@ -146,10 +150,10 @@ def main(argv=None) -> int:
         share = r["kernels"] / r["cpu"] if r["cpu"] else float("nan")
         us = r["cpu"] / max(r["fes"], 1) * 1e6
         k_us = share * us
-        print(f"{n:<11}{r['fes']:>12}{r['cpu']:>8.1f}{r['kernels']:>11.1f}{share:>7.1%}"
+        print(f"{n:<15}{r['fes']:>12}{r['cpu']:>8.1f}{r['kernels']:>11.1f}{share:>7.1%}"
               f"{us:>9.2f}{k_us:>17.2f}{(us / k_us if k_us else float('inf')):>6.2f}x")
-    print("share: the compiled kernels' seconds (timed) over the plain runs' CPU time; kernels us/eval: "
-          "the CPU time per evaluation if the Python layer cost nothing; bound: today's time over that, the largest speed-up a "
+    print("share: the compiled kernels' seconds over the runs' CPU time; kernels us/eval: the CPU time per "
+          "evaluation if the Python layer cost nothing; bound: today's time over that, the largest speed-up a "
           "bit-identical fusion of the Python layer could give with today's kernels")
     for n in names:
         r = rows[n]
