@@ -170,8 +170,8 @@ def main(argv=None) -> int:
 def experiment_floor(config: str, shares: dict[str, float], cores: int = 2) -> str:
     """The experiment's estimate with the time table as it is, and with each planner of ``shares``
     at that fraction of its time (its kernels only)."""
-    from rp2b.estimate import _load_experiment, estimate, load_times
-    exp, err = _load_experiment(config)
+    from rp2b.estimate import load_experiment, estimate, load_times
+    exp, err = load_experiment(config)
     if err:
         raise SystemExit(err)
     times, _ = load_times()

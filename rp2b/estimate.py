@@ -36,7 +36,7 @@ import pandas as pd
 from .pipeline import VARIANT_STUDIES, Experiment, Job
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
-           "runs_done", "measure_startup", "measure_times"]
+           "runs_done", "measure_startup", "measure_times", "load_experiment"]
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
@@ -257,7 +257,7 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
     return est
 
 
-def _load_experiment(config: str):
+def load_experiment(config: str):
     """(experiment, None) or (None, the error message) for a config path."""
     import yaml
 
@@ -277,7 +277,7 @@ def _measure_main(args) -> int:
     if not args.config:
         print("error: --measure-times needs the experiment config whose planners and maps to time")
         return 2
-    exp, err = _load_experiment(args.config)
+    exp, err = load_experiment(args.config)
     if err:
         print(err)
         return 2
@@ -335,7 +335,7 @@ def main(args) -> int:
     if not args.config:
         print("error: give an experiment config (config/NAME.yaml)")
         return 2
-    exp, err = _load_experiment(args.config)
+    exp, err = load_experiment(args.config)
     if err:
         print(err)
         return 2
