@@ -16,6 +16,7 @@ budget_scale: 1.0
 # their jobs cover all 50 maps
 maps_per_job: {default: 10, classical: 50}
 studies:
+  # (the cell at DQSMODE's defaults, 0.5 -> 0, is the main study's runs 0-7, taken from its jobs)
   sensitivity:
     enabled: true
     planner: DQSMODE

@@ -12,6 +12,12 @@ the default (common random numbers); ``--seed-key NAME`` derives them from
 NAME instead of the planner, so that different planners share seeds (the
 ``rl`` study).
 
+Runs another job already made (``--same-as JOB.json``, the pipeline's
+:attr:`rp2b.pipeline.Job.same_as`): a run whose record that job's output holds
+for the same planner, map, seed, settings, budget and cost options is not
+redone; its record is taken, relabelled with this job's study and variant.
+Any run the output lacks (or holds as failed) runs as usual.
+
 Warm start (``--warm-start``): for each run index, a cold run saves its
 learned model to ``RUN_DIR/<map>/model_run<i>`` (``save_model_path``), then a warm
 run with the next seed loads it (``warm_start_path``); records carry
@@ -69,6 +75,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--maps", help="user maps file")
     p.add_argument("--seed-key", default="", help="derive seeds from this name instead of the planner's "
                                                    "(common random numbers across planners)")
+    p.add_argument("--same-as", default="", metavar="JOB.json",
+                   help="another job's output holding these runs (same planner, settings and seeds): "
+                        "their records are taken instead of running them again")
 
 
 def _failed_record(planner: str, map_id: str, seed: int, err: BaseException) -> dict:
@@ -101,7 +110,8 @@ def run_seed(base_seed: int, planner: str, map_id: str, run_index: int, *, seed_
 def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_scale: float = 1.0,
             settings: dict | None = None, cost_options: dict | None = None, experiment: str = "",
             study: str = "main", variant: str = "", warm_start: bool = False,
-            run_dir: str | Path, out: str | Path, log=sys.stderr, seed_key: str = "") -> list[dict]:
+            run_dir: str | Path, out: str | Path, log=sys.stderr, seed_key: str = "",
+            same_as: str | Path = "") -> list[dict]:
     from .registry import UnknownPlanner, canonical_name
     try:
         # an alias ("astar", "rrt_star", "de") runs, seeds and records as the registered name
@@ -126,6 +136,7 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
             else:
                 tasks.append((m, d / f"run{i}.json", i, variant, seed, settings))
     total = len(tasks)
+    same = _same_runs(same_as, planner, settings, budget_scale, cost_options) if same_as and not warm_start else {}
     t_job = time.perf_counter()
     for k, (m, f, i, var, seed, s) in enumerate(tasks, 1):
         if f.exists():
@@ -135,6 +146,14 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
                 continue
             except json.JSONDecodeError:
                 pass  # a damaged file is redone
+        rec = same.get((m.id, seed))
+        if rec is not None:
+            print(f"[{planner} {m.id}] {k}/{total} run {i}{(' ' + var) if var else ''} seed {seed}: run "
+                  f"{rec.get('run')} of {same_as}, taken (not run again)", file=log, flush=True)
+            rec = {**rec, "experiment": experiment, "study": study, "variant": var, "run": i}
+            write_json_atomic(f, rec)
+            records.append(rec)
+            continue
         t0 = time.perf_counter()
         rec = _one(planner, m, seed, budget_scale, s, cost_options)
         rec.update({"experiment": experiment, "study": study, "variant": var, "run": i})
@@ -147,6 +166,31 @@ def run_job(planner: str, maps, runs: list[int], *, base_seed: int = 0, budget_s
     write_json_atomic(out, records)
     print(f"[{planner}] done: {total} runs in {time.perf_counter() - t_job:.1f} s", file=log, flush=True)
     return records
+
+
+def _same_runs(path: str | Path, planner: str, settings: dict, budget_scale: float,
+               cost_options: dict) -> dict:
+    """The records of another job's output ``path`` that are runs of this job: (map, seed) -> record,
+    for the records of ``planner`` with status ok whose full settings are this job's (the planner's
+    defaults with ``settings`` over them), at the same budget scale and cost options."""
+    from .aggregate import read_job_output
+    from .cost import DEFAULT_BETA, DEFAULT_SPLINE_POINTS
+    from .registry import get_planner
+    effective = get_planner(planner)(**settings).settings
+    effective = json.loads(json.dumps(effective))      # as a record holds them (JSON types)
+    # the runner's cost options with this job's over them
+    options = {"spline_points": DEFAULT_SPLINE_POINTS, "beta": DEFAULT_BETA, "violation_mode": "sum",
+               "charge_reward_queries": False, **cost_options}
+    out = {}
+    for rec in read_job_output(path):
+        if rec.get("planner") != planner or rec.get("status") != "ok" or rec.get("settings") != effective:
+            continue
+        if rec.get("budget_scale") != budget_scale:
+            continue
+        if rec.get("cost_options") != options:
+            continue
+        out[(rec["map"], int(rec["seed"]))] = rec
+    return out
 
 
 def main(args) -> int:
@@ -162,5 +206,5 @@ def main(args) -> int:
     run_job(args.planner, maps, parse_runs(args.runs), base_seed=args.base_seed, budget_scale=args.budget_scale,
             settings=settings, cost_options=cost_options, experiment=args.experiment, study=args.study,
             variant=args.variant, warm_start=args.warm_start, run_dir=args.run_dir, out=args.out,
-            seed_key=args.seed_key)
+            seed_key=args.seed_key, same_as=args.same_as)
     return 0

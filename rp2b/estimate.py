@@ -10,6 +10,9 @@ plus a process start-up per job. A configuration of a planner (the rl study's, t
 study's settings) counts at its planner's time; a warm-start pair at twice it. A (planner, map)
 the table lacks counts at the median time of the planners it has on that map, and is reported.
 
+A job whose runs are a main-study job's (:attr:`rp2b.pipeline.Job.same_as`, the sensitivity
+cell at DQSMODE's defaults) takes their records and counts its start-up only.
+
 Runs already recorded under the experiment's results (``results/<name>/runs/``) count as done, so
 a resumed experiment says what is left.
 
@@ -124,6 +127,7 @@ class Estimate:
     runs: int
     runs_done: int
     runs_archived: int = 0                         # of runs_done: taken from the reference archive
+    runs_same: int = 0                             # of runs: another job's runs, taken from its output
     work_s: dict = field(default_factory=dict)     # study -> CPU seconds of the runs still to do
     startup_s: float = 0.0
     missing: list = field(default_factory=list)    # (planner, map) the table lacks
@@ -140,6 +144,8 @@ class Estimate:
         done = f"; {self.runs_done} of {self.runs} runs already done" if self.runs_done else ""
         if self.runs_archived:
             done += f" ({self.runs_archived} of them from the reference archive)"
+        if self.runs_same:
+            done += f"; {self.runs_same} runs are the main study's, taken from its jobs (not run again)"
         lines = [f"{self.jobs} jobs, {self.runs} runs{done}",
                  f"estimated work {self.cpu_s / 3600:.1f} CPU h ({studies + '; ' if studies else ''}"
                  f"start-up {self.startup_s / 3600:.2f}): "
@@ -241,6 +247,9 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
         est.runs_done += done
         if done < total:
             jobs_left += 1
+        if job.same_as:              # another job's runs, copied from its output: a start-up only
+            est.runs_same += total
+            continue
         waypoint = REGISTRY[job.planner].kind == "waypoint" if job.planner in REGISTRY else True
         scale = exp.budget_scale if waypoint else 1.0
         left = (total - done) / total if total else 0.0

@@ -23,7 +23,7 @@ from typing import Any
 from .maps import MapError, builtin_maps, load_maps
 
 __all__ = ["ConfigError", "Job", "Experiment", "resolve", "slug", "variant_label", "write_suites",
-           "job_command_args", "defaults", "with_defaults", "write_reuse_plan"]
+           "job_command_args", "defaults", "with_defaults", "write_reuse_plan", "mark_same_runs"]
 
 
 class ConfigError(ValueError):
@@ -86,6 +86,10 @@ class Job:
     variant: str = ""
     warm_start: bool = False
     seed_key: str = ""   # seeds from this name instead of the planner's (common random numbers)
+    #: the key of a main-study job whose runs are this job's runs (same planner, settings, seeds and
+    #: maps: the sensitivity study's cell at the planner's defaults); the job then takes its records
+    #: from that job's output instead of running them (:func:`mark_same_runs`)
+    same_as: str = ""
 
     @property
     def key(self) -> str:
@@ -366,7 +370,44 @@ def resolve(config: dict, *, base_dir: str | Path = ".") -> Experiment:
                      base_dir=str(base_dir))
     if archive_cfg:
         _plan_reuse(exp, archive_cfg)
+    mark_same_runs(exp)
     return exp
+
+
+def _run_range(runs: str) -> range:
+    lo, hi = (int(x) for x in runs.split("-"))
+    return range(lo, hi + 1)
+
+
+def mark_same_runs(exp: Experiment) -> None:
+    """Mark the jobs whose every run is a run of a main-study job (:attr:`Job.same_as`): the same
+    planner, the same effective settings (the planner's defaults with each job's settings laid
+    over them), the same seed name, its maps among that job's and its runs among that job's
+    (the seeds are the planner's, so such a run is that job's run bit for bit). In the paper
+    experiment: the sensitivity study's cell at DQSMODE's defaults (P_rl 0.5 to 0), runs 0-7 of
+    the main study's 30. A warm-start job (other seeds, a saved model) never is one; a job taken
+    from the reference archive needs none, and a main-study job taken from it cannot be a source
+    (its output is not made)."""
+    from .registry import REGISTRY
+    main: dict[str, list[tuple[Job, dict]]] = {}
+    for j in exp.jobs:
+        if j.study == "main" and not j.warm_start and not exp.reused(j.key) and j.planner in REGISTRY:
+            main.setdefault(j.planner, []).append((j, REGISTRY[j.planner](**j.settings).settings))
+    if not main:
+        return
+    for j in exp.jobs:
+        if j.study == "main" or j.warm_start or exp.reused(j.key) or j.planner not in main:
+            continue
+        effective = None
+        for src, src_settings in main[j.planner]:
+            if src.seed_key != j.seed_key or not set(j.maps) <= set(src.maps) \
+                    or not set(_run_range(j.runs)) <= set(_run_range(src.runs)):
+                continue
+            if effective is None:
+                effective = REGISTRY[j.planner](**j.settings).settings
+            if effective == src_settings:
+                j.same_as = src.key
+                break
 
 
 def _archive_config(value: Any, base_dir: str | Path) -> dict | None:
@@ -507,8 +548,10 @@ def write_reuse_plan(exp: Experiment, path: str | Path) -> None:
     Path(path).write_text(json.dumps(plan.to_dict(exp), indent=1, sort_keys=True))
 
 
-def job_command_args(exp: Experiment, job: Job) -> list[str]:
-    """The ``python -m rp2b run-job`` arguments of a job (without --run-dir/--out)."""
+def job_command_args(exp: Experiment, job: Job, jobs_dir: str | Path | None = None) -> list[str]:
+    """The ``python -m rp2b run-job`` arguments of a job (without --run-dir/--out); with
+    ``jobs_dir`` (the experiment's ``jobs/`` folder), a job whose runs are another job's takes them
+    from that job's output (``--same-as``)."""
     args = ["--planner", job.planner, "--map", ",".join(job.maps), "--runs", job.runs,
             "--base-seed", str(exp.base_seed), "--budget-scale", repr(exp.budget_scale),
             "--settings", json.dumps(job.settings, sort_keys=True),
@@ -522,4 +565,6 @@ def job_command_args(exp: Experiment, job: Job) -> list[str]:
         args += ["--seed-key", job.seed_key]
     if exp.maps_file:
         args += ["--maps", exp.maps_file]
+    if job.same_as and jobs_dir is not None:
+        args += ["--same-as", str(Path(jobs_dir) / f"{job.same_as}.json")]
     return args

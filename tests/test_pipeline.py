@@ -293,3 +293,99 @@ def test_snakemake_takes_an_alias_in_the_config_and_plans_the_registered_name(tm
     r = _snakemake(tmp_path, cfg, "-n", "results/ptest/runs.parquet", check=False)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "results/ptest/jobs/main/TestRandom/M1.json" in r.stdout + r.stderr
+
+
+# ----------------------------------------------------------------------------- a study's runs that are main-study runs
+
+def test_the_sensitivity_cell_at_the_defaults_takes_the_main_study_runs():
+    from rp2b.pipeline import mark_same_runs
+    load_all()
+    paper = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
+    exp = resolve(paper)
+    same = [j for j in exp.jobs if j.same_as]
+    # DQSMODE's defaults are P_rl 0.5 -> 0: that cell's five jobs, on the main jobs of the same maps
+    assert {j.variant for j in same} == {"p_rl_init=0.5,p_rl_min=0.0"} and len(same) == 5
+    for j in same:
+        src = exp.job(j.same_as)
+        assert (src.study, src.planner, j.study) == ("main", "DQSMODE", "sensitivity") and src.maps == j.maps
+        args = job_command_args(exp, j, jobs_dir="results/paper/jobs")
+        assert args[args.index("--same-as") + 1] == f"results/paper/jobs/{j.same_as}.json"
+        assert "--same-as" not in job_command_args(exp, j)
+    assert not any(j.same_as for j in exp.jobs if j.study != "sensitivity")
+    # other settings in the main study: the cell that equals them is the one taken
+    exp = resolve({**paper, "planner_settings": {"DQSMODE": {"p_rl_init": 0.7}}})
+    assert {j.variant for j in exp.jobs if j.same_as} == {"p_rl_init=0.7,p_rl_min=0.0"}
+    # more runs than the main study has: run
+    sens = {**paper["studies"]["sensitivity"], "runs": 31}
+    exp = resolve({**paper, "studies": {**paper["studies"], "sensitivity": sens}})
+    assert not any(j.same_as for j in exp.jobs)
+    # maps the main job does not cover: run
+    exp = resolve(paper)
+    for j in exp.jobs:
+        j.same_as = ""
+        if j.study == "sensitivity":
+            j.maps = ["M10", "M11"]
+    mark_same_runs(exp)
+    assert not any(j.same_as for j in exp.jobs)
+
+
+def _comparable(rec):
+    d = {k: v for k, v in rec.items() if k not in ("wall_time", "study", "variant", "experiment")}
+    d["info"] = {k: v for k, v in d["info"].items() if not k.endswith("_time")}
+    return d
+
+
+def test_run_job_takes_the_runs_another_job_holds_and_runs_the_rest(tmp_path):
+    import io
+    from rp2b.batch import run_job
+    from rp2b.maps import get_map
+    maps = [get_map("M1"), get_map("M2")]
+    quiet = open(os.devnull, "w")
+    main = run_job("DE", maps, [0, 1, 2], base_seed=5, budget_scale=0.005, study="main",
+                   run_dir=tmp_path / "main", out=tmp_path / "main.json", log=quiet)
+    log = io.StringIO()
+    recs = run_job("DE", maps[1:], [0, 1, 2, 3], base_seed=5, budget_scale=0.005, study="sensitivity",
+                   variant="F=0.5", settings={"F": 0.5}, run_dir=tmp_path / "sens", out=tmp_path / "sens.json",
+                   log=log, same_as=tmp_path / "main.json")
+    held = {(r["map"], r["run"]): r for r in main}
+    # runs 0-2 are the main job's records, relabelled; run 3, which it lacks, ran
+    for r in recs[:3]:
+        src = held[("M2", r["run"])]
+        assert (r["study"], r["variant"]) == ("sensitivity", "F=0.5")
+        assert {k: v for k, v in r.items() if k not in ("study", "variant")} == \
+               {k: v for k, v in src.items() if k not in ("study", "variant")}
+    assert log.getvalue().count("taken (not run again)") == 3 and "run 3 F=0.5 seed" in log.getvalue()
+    on_disk = json.loads((tmp_path / "sens" / "M2" / "run1.json").read_text())
+    assert on_disk["study"] == "sensitivity" and on_disk["cost"] == held[("M2", 1)]["cost"]
+    # and they are what running them gives
+    ran = run_job("DE", maps[1:], [0, 1, 2, 3], base_seed=5, budget_scale=0.005, study="sensitivity",
+                  variant="F=0.5", settings={"F": 0.5}, run_dir=tmp_path / "ran", out=tmp_path / "ran.json",
+                  log=quiet)
+    assert len(ran) == 4
+    for i in range(4):
+        a, b = (json.loads((tmp_path / d / "M2" / f"run{i}.json").read_text()) for d in ("ran", "sens"))
+        assert _comparable(a) == _comparable(b)
+    # other settings, another budget: nothing is taken
+    for i, over in enumerate(({"settings": {"F": 0.6}}, {"budget_scale": 0.01})):
+        log = io.StringIO()
+        kw = {"settings": {}, "budget_scale": 0.005, **over}
+        run_job("DE", maps[1:], [0], base_seed=5, study="sensitivity", run_dir=tmp_path / f"other{i}",
+                out=tmp_path / f"other{i}.json", log=log, same_as=tmp_path / "main.json", **kw)
+        assert "taken" not in log.getvalue()
+
+
+def test_snakemake_takes_the_sensitivity_cell_from_the_main_job(tmp_path):
+    cfg = _config(tmp_path, planners=["DQSMODE"], maps=["M1"], runs=2, budget_scale=0.003, plugins=[],
+                  studies={"sensitivity": {"enabled": True, "planner": "DQSMODE", "maps": ["M1"], "runs": 2,
+                                           "maps_per_job": 1, "p_rl_init": [0.5], "p_rl_min": [0.0, 0.1]}})
+    _snakemake(tmp_path, cfg, "results/ptest/runs.parquet")
+    log = (tmp_path / "logs/ptest/jobs/sensitivity/p_rl_init=0.5__p_rl_min=0.0/M1.log").read_text()
+    assert log.count("taken (not run again)") == 2
+    other = (tmp_path / "logs/ptest/jobs/sensitivity/p_rl_init=0.5__p_rl_min=0.1/M1.log").read_text()
+    assert "taken" not in other
+    df = pd.read_parquet(tmp_path / "results/ptest/runs.parquet")
+    main = df[df.study == "main"].sort_values("run").reset_index(drop=True)
+    cell = df[df.variant == "p_rl_init=0.5,p_rl_min=0.0"].sort_values("run").reset_index(drop=True)
+    assert len(cell) == 2 and (cell.study == "sensitivity").all()
+    for c in ("seed", "cost", "fes_used", "iterations", "settings", "info", "wall_time"):
+        assert cell[c].tolist() == main[c].tolist(), c

@@ -52,7 +52,13 @@ def reuse_digest():
 
 def job_args(wildcards):
     job = EXP.job(f"{wildcards.study}/{wildcards.name}/{wildcards.chunk}")
-    return shlex.join(job_command_args(EXP, job))
+    return shlex.join(job_command_args(EXP, job, jobs_dir=f"{OUT}/jobs"))
+
+
+def same_runs_input(wildcards):
+    """The output of the main-study job whose runs this job's are (Job.same_as), or nothing."""
+    job = EXP.job(f"{wildcards.study}/{wildcards.name}/{wildcards.chunk}")
+    return [f"{OUT}/jobs/{job.same_as}.json"] if job.same_as else []
 
 
 def run_dir(wildcards):

@@ -1,8 +1,12 @@
 # One job per (planner, chunk of maps), looping over the runs; every run's
-# record is written atomically as it finishes, so an interrupted job resumes.
+# record is written atomically as it finishes, so an interrupted job resumes. A job whose runs
+# are a main-study job's (the sensitivity cell at the planner's defaults) takes its records from
+# that job's output, which it waits for.
 
 
 rule run_job:
+    input:
+        same_runs_input,
     output:
         f"{OUT}/jobs/{{study}}/{{name}}/{{chunk}}.json",
     log:
