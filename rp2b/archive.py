@@ -23,6 +23,7 @@ CPU are the archive's, and the archive holds all of the job's maps and runs. Any
     python -m rp2b archive make results/paper/runs.parquet config/paper.yaml --out archive/paper
     python -m rp2b archive check archive/paper [--sample 6] [--seed S]
     python -m rp2b archive show archive/paper
+    python -m rp2b archive compare results/paper/runs.parquet archive/paper
 """
 from __future__ import annotations
 
@@ -43,6 +44,7 @@ from .pipeline import Experiment, Job
 
 __all__ = ["FORMAT", "ArchiveError", "Archive", "ReusePlan", "configuration_digest", "configuration_key",
            "make_archive", "load_archive", "plan_reuse", "archive_rows", "job_rows", "check", "check_each_configuration",
+           "compare_runs", "RUN_KEY",
            "CHECK_CANDIDATES_PER_PLANNER", "FAST_RUN_S"]
 
 FORMAT = "rp2b-archive/1"
@@ -507,6 +509,47 @@ def check_each_configuration(path: str | Path, *, log=print) -> tuple[int, int]:
     return n, bad
 
 
+#: What names one run of an experiment: its study, planner, variant, map and run index.
+RUN_KEY = ["study", "planner", "variant", "map", "run"]
+#: What two runs of the same seed must share to be the same run (the archive keeps them for all).
+_OUTCOME = ["cost", "fes_used", "iterations", "status"]
+
+
+def compare_runs(runs: str | Path, path: str | Path, *, log=print) -> tuple[int, int]:
+    """An experiment's runs (its runs.parquet) against an archive's, run by run (:data:`RUN_KEY`):
+    which are in one only, whether the seeds are equal, and which runs' outcomes (final cost to the
+    last bit, evaluations, iterations, status) differ, per (study, planner). The check of a whole
+    second run of an experiment, on this machine or another (where the CPU kinds differ, the
+    planners that call LAPACK may differ in the last bits). (matched runs, runs that differ)."""
+    arch = load_archive(path)
+    try:
+        b = pd.read_parquet(runs, columns=RUN_KEY + ["seed"] + _OUTCOME)
+    except (OSError, ValueError) as e:
+        raise ArchiveError(runs, f"cannot be read as a runs table with the columns "
+                                 f"{', '.join(RUN_KEY + ['seed'] + _OUTCOME)} ({e})") from None
+    a = arch.runs()[RUN_KEY + ["seed"] + _OUTCOME]
+    m = a.merge(b, on=RUN_KEY, suffixes=("_a", "_b"), how="outer", indicator=True)
+    both = m[m["_merge"] == "both"]
+    same_seed = both["seed_a"] == both["seed_b"]
+    same = same_seed.copy()
+    for c in _OUTCOME:
+        x, y = both[f"{c}_a"], both[f"{c}_b"]
+        same &= (x == y) | (x.isna() & y.isna())
+    here, there = environment().get("cpu_kind", "?"), arch.manifest["environment"].get("cpu_kind", "?")
+    log(f"{runs} against {arch.path} (made on {there}; this machine {here}):")
+    log(f"  {len(both)} runs in both, {int((m['_merge'] == 'right_only').sum())} only in {runs}, "
+        f"{int((m['_merge'] == 'left_only').sum())} only in the archive; seeds equal in "
+        f"{int(same_seed.sum())} of {len(both)}")
+    differ = both[~same]
+    log(f"  {len(both) - len(differ)} identical (final cost to the last bit, evaluations, iterations, "
+        f"status), {len(differ)} differ" + (":" if len(differ) else ""))
+    if len(differ):
+        total = both.groupby(["study", "planner"]).size()
+        for (study, planner), n in differ.groupby(["study", "planner"]).size().items():
+            log(f"    {study:<12} {planner:<16} {n:>6} of {total[(study, planner)]}")
+    return len(both), len(differ)
+
+
 def _load_config(path: str) -> dict:
     import yaml
     try:
@@ -546,6 +589,9 @@ def main(args) -> int:
                       file=sys.stderr)
                 return 1
             print(f"{args.archive}: {n} runs compared, all bit-identical" if n else f"{args.archive}: nothing compared")
+        elif args.archive_command == "compare":
+            n, bad = compare_runs(args.runs, args.archive)
+            return 1 if bad or not n else 0
         else:
             arch = load_archive(args.archive)
             man = arch.manifest

@@ -252,6 +252,10 @@ def _archive_arguments(p) -> None:
     c.add_argument("--seed", type=int, default=None, help="the draw's seed (default: a fresh one, printed)")
     s = sub.add_parser("show", help="what an archive holds")
     s.add_argument("archive")
+    d = sub.add_parser("compare", help="an experiment's runs against an archive's, run by run (a second "
+                                       "run of the experiment: which runs' outcomes differ)")
+    d.add_argument("runs", help="the experiment's runs.parquet")
+    d.add_argument("archive")
 
 
 def build_parser() -> argparse.ArgumentParser:

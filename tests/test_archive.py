@@ -295,3 +295,33 @@ def test_making_an_archive_checks_one_run_of_every_configuration(made, tmp_path)
     assert (n, bad) == (4, 1)
     assert any("DIFFERS warm_start/QSMODE/" in s and "cost" in s for s in lines)
     assert any("same    main/DE/" in s for s in lines)
+
+
+def test_compare_names_the_runs_of_a_second_run_that_differ(made, tmp_path):
+    from rp2b.archive import compare_runs
+    from rp2b.cli import main as cli_main
+    root, runs, archive = made
+    out: list[str] = []
+    assert compare_runs(runs, archive, log=out.append) == (len(pd.read_parquet(runs)), 0)
+    assert "0 only in" in out[1] and "0 differ" in out[2]
+    # a second run in which one DE run ended elsewhere, one A* run took other iterations, one run is missing
+    df = pd.read_parquet(runs)
+    de = df.index[(df.planner == "DE") & (df.study == "main")][0]
+    df.loc[de, "cost"] = df.loc[de, "cost"] + 1e-12
+    astar = df.index[df.planner == "A*"][0]
+    df.loc[astar, "iterations"] += 1
+    df = df.drop(df.index[(df.planner == "ArchiveProbe")][:1])
+    other = tmp_path / "second.parquet"
+    df.to_parquet(other)
+    out = []
+    n, bad = compare_runs(other, archive, log=out.append)
+    assert (n, bad) == (len(df), 2)
+    assert "1 only in the archive" in out[1] and "2 differ:" in out[2]
+    lines = [line.split() for line in out[3:]]
+    assert [(w[0], w[1], w[2]) for w in lines] == [("main", "A*", "1"), ("main", "DE", "1")]
+    # the command: exit 1 when any run differs, 0 when none
+    assert cli_main(["archive", "compare", str(other), str(archive)]) == 1
+    assert cli_main(["archive", "compare", str(runs), str(archive)]) == 0
+    with pytest.raises(SystemExit):
+        cli_main(["archive", "compare", str(runs)])
+    assert cli_main(["archive", "compare", str(tmp_path / "none.parquet"), str(archive)]) == 2
