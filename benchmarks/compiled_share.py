@@ -29,8 +29,15 @@ With ``--experiment CONFIG`` the shares are applied to the experiment's estimate
 with the measured planners' Python layer gone, the others' times unchanged (and named). For the
 paper experiment that says whether fusing the Python layer alone could bring it within a target.
 
+With ``--phases N`` it also says where the Python layer is (:func:`python_phases`): the N
+methods with the most Python time of their own (their CPU time less that of the methods and
+kernels they call), per iteration and as a share of the runs, from the planner's classes, the
+helper classes of the planners and baselines modules, and the problem and cost model (a
+fusion's worklist; each wrapper's call adds about a microsecond to its caller's own time).
+
 Run: ``python -m rp2b bench --suite compiled_share [--planners DQSMODE,QSMODE,MODE,DE]
-[--maps M1,M2|all] [--seed 0] [--top 8] [--experiment config/paper.yaml] [--cores 2]``.
+[--maps M1,M2|all] [--seed 0] [--top 8] [--experiment config/paper.yaml] [--cores 2]
+[--phases 12]``.
 """
 from __future__ import annotations
 
@@ -40,7 +47,8 @@ import os
 import sys
 import time
 
-__all__ = ["main", "kernels", "timed_kernels", "compiled_share", "experiment_floor"]
+__all__ = ["main", "kernels", "timed_kernels", "compiled_share", "experiment_floor", "python_phases",
+           "timed_phases"]
 
 DEFAULT_MAPS = "M10,M22,M30,M40,M50"
 #: compiled routines outside this project's numba kernels that planners call from Python and that
@@ -98,6 +106,93 @@ class timed_kernels:
         return False
 
 
+def _methods() -> list[tuple[type, str, object, str]]:
+    """(class, attribute, function, readable name) of every plain method (no dunder) of the classes
+    defined in the loaded planners and baselines modules and of the problem and cost model."""
+    import inspect
+    out = []
+    for modname, mod in list(sys.modules.items()):
+        top = modname.split(".")[0]
+        if mod is None or not (top in ("planners", "baselines") or modname in ("rp2b.problem", "rp2b.cost")):
+            continue
+        for obj in list(vars(mod).values()):
+            if not inspect.isclass(obj) or obj.__module__ != modname:
+                continue
+            for attr, fn in list(vars(obj).items()):
+                if inspect.isfunction(fn) and not attr.startswith("__"):
+                    out.append((obj, attr, fn, f"{obj.__name__}.{attr}"))
+    return out
+
+
+class timed_phases:
+    """Within the block, every method of :func:`_methods` and every kernel of :func:`kernels`
+    called from Python adds its CPU time to ``inclusive[name]``, its calls to ``calls[name]`` and
+    its time to its caller's ``children``, so ``own(name)`` is the time spent in the method's own
+    Python code (kernels are named ``kernel:<name>``)."""
+
+    def __init__(self):
+        self.inclusive: dict[str, float] = {}
+        self.children: dict[str, float] = {}
+        self.calls: dict[str, int] = {}
+        self._stack: list[str] = []
+        self._saved: list = []
+
+    def _wrap(self, fn, name):
+        clock, stack = time.process_time, self._stack
+        self.inclusive.setdefault(name, 0.0)
+        self.calls.setdefault(name, 0)
+
+        def wrapper(*a, **k):
+            stack.append(name)
+            t = clock()
+            try:
+                return fn(*a, **k)
+            finally:
+                dt = clock() - t
+                stack.pop()
+                self.inclusive[name] += dt
+                self.calls[name] += 1
+                if stack:
+                    self.children[stack[-1]] = self.children.get(stack[-1], 0.0) + dt
+        return wrapper
+
+    def __enter__(self):
+        for owner, attr, fn, name in _methods():
+            self._saved.append((owner, attr, fn))
+            setattr(owner, attr, self._wrap(fn, name))
+        for mod, attr, fn, name in kernels():
+            self._saved.append((mod, attr, fn))
+            setattr(mod, attr, self._wrap(fn, "kernel:" + name.rsplit(".", 1)[-1]))
+        return self
+
+    def __exit__(self, *exc):
+        for owner, attr, fn in reversed(self._saved):
+            setattr(owner, attr, fn)
+        self._saved.clear()
+        return False
+
+    def own(self, name: str) -> float:
+        return self.inclusive[name] - self.children.get(name, 0.0)
+
+
+def python_phases(planner: str, maps, seed: int = 0) -> dict:
+    """One full-budget run of ``planner`` per map under :class:`timed_phases`: CPU seconds,
+    iterations, and per method its own Python seconds and calls, the largest first."""
+    from rp2b.runner import run
+    run(planner, "M3", seed=seed, budget_scale=0.02)
+    cpu, iters = 0.0, 0
+    with timed_phases() as tp:
+        for m in maps:
+            c0 = time.process_time()
+            r = run(planner, m, seed=seed)
+            cpu += time.process_time() - c0
+            iters += int(r.iterations)
+    own = {n: tp.own(n) for n, c in tp.calls.items() if c and not n.startswith("kernel:")}
+    kern = sum(v for n, v in tp.inclusive.items() if n.startswith("kernel:"))
+    return {"cpu": cpu, "iterations": iters, "kernels": kern,
+            "own": dict(sorted(own.items(), key=lambda kv: -kv[1])), "calls": dict(tp.calls)}
+
+
 def compiled_share(planner: str, maps, seed: int = 0) -> dict:
     """CPU seconds of one full-budget run of ``planner`` per map (summed), the seconds inside its
     compiled kernels in the same runs, the evaluations, and the kernels' seconds by name. Both
@@ -131,6 +226,8 @@ def main(argv=None) -> int:
                     help="also the experiment's estimated time today and with the measured planners' Python "
                          "layer gone (the per-run time table rp2b/data/run_times.csv)")
     ap.add_argument("--cores", type=int, default=2, help="with --experiment: cores for the wall time (default 2)")
+    ap.add_argument("--phases", type=int, default=0, metavar="N",
+                    help="also the N methods with the most Python time of their own, per planner (separate runs)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from rp2b.maps import map_ids
@@ -161,6 +258,14 @@ def main(argv=None) -> int:
         if top:
             print(f"{n} kernels (share of the CPU time): "
                   + ", ".join(f"{k.rsplit('.', 1)[-1]} {v / r['cpu']:.1%}" for k, v in top))
+    for n in names if args.phases > 0 else []:
+        ph = python_phases(n, maps, args.seed)
+        it = max(ph["iterations"], 1)
+        print(f"{n}: where the Python layer is ({ph['iterations']} iterations, {ph['cpu'] / it * 1e6:.0f} us "
+              f"each, kernels {ph['kernels'] / it * 1e6:.0f} us of it; own Python time per method)")
+        for name, sec in list(ph["own"].items())[:args.phases]:
+            print(f"  {name:<44}{ph['calls'][name]:>9} calls{sec / it * 1e6:>9.1f} us/iteration"
+                  f"{sec / ph['cpu']:>7.1%}")
     if args.experiment:
         print(experiment_floor(args.experiment, {n: rows[n]["kernels"] / rows[n]["cpu"] for n in names
                                                  if rows[n]["cpu"] > 0}, args.cores))

@@ -424,3 +424,28 @@ def test_the_compiled_share_benchmark_finds_the_kernels_of_a_run(capsys):
     share = float(row[4].rstrip("%")) / 100
     assert 0 < share < 1 and float(row[-1].rstrip("x")) == pytest.approx(1 / share, rel=0.02)
     assert "batch_spline_eval_bp" in out
+
+
+def test_the_phase_breakdown_splits_a_run_into_its_methods_own_python_time(capsys):
+    """``compiled_share --phases``: each method's own time is its time less that of the methods and
+    kernels it calls, so the own times and the kernels' add up to the runs' CPU time; the problem's
+    bookkeeping and the planner's generation are among them; the classes are restored afterwards."""
+    from benchmarks.compiled_share import python_phases, timed_phases
+    from rp2b.cli import main as cli_main
+    from rp2b.problem import Problem
+    plain = Problem.evaluate
+    r = python_phases("DE", ["M1", "M2"])
+    assert Problem.evaluate is plain
+    assert {"Problem.evaluate", "Problem._record", "DE.ask", "DE.tell"} <= set(r["own"])
+    assert r["calls"]["Problem.evaluate"] >= r["calls"]["DE.tell"] >= r["iterations"] > 0
+    assert all(v >= 0 for v in r["own"].values()) and r["kernels"] > 0
+    # the own times and the kernels' are the runs' time (less the runner's work outside the methods)
+    assert sum(r["own"].values()) + r["kernels"] <= r["cpu"] * 1.001
+    assert sum(r["own"].values()) + r["kernels"] > 0.5 * r["cpu"]
+    with timed_phases() as tp:
+        Problem.from_function(lambda X: X.sum(axis=1), [0.0], [1.0], 5).evaluate([[0.5]])
+    assert tp.calls["Problem.evaluate"] == 1 and tp.calls["Problem._record"] == 1
+    assert tp.own("Problem.evaluate") <= tp.inclusive["Problem.evaluate"]
+    assert cli_main(["bench", "--suite", "compiled_share", "--planners", "DE", "--maps", "M1", "--phases", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "DE: where the Python layer is" in out and "DE.ask" in out
