@@ -175,18 +175,26 @@ class timed_phases:
         return self.inclusive[name] - self.children.get(name, 0.0)
 
 
+def _timed_runs(planner: str, maps, seed: int) -> tuple[float, list]:
+    """One full-budget run of ``planner`` per map: the CPU seconds of the runs summed, and their
+    records."""
+    from rp2b.runner import run
+    cpu, records = 0.0, []
+    for m in maps:
+        c0 = time.process_time()
+        records.append(run(planner, m, seed=seed))
+        cpu += time.process_time() - c0
+    return cpu, records
+
+
 def python_phases(planner: str, maps, seed: int = 0) -> dict:
     """One full-budget run of ``planner`` per map under :class:`timed_phases`: CPU seconds,
     iterations, and per method its own Python seconds and calls, the largest first."""
     from rp2b.runner import run
     run(planner, "M3", seed=seed, budget_scale=0.02)
-    cpu, iters = 0.0, 0
     with timed_phases() as tp:
-        for m in maps:
-            c0 = time.process_time()
-            r = run(planner, m, seed=seed)
-            cpu += time.process_time() - c0
-            iters += int(r.iterations)
+        cpu, records = _timed_runs(planner, maps, seed)
+    iters = sum(int(r.iterations) for r in records)
     own = {n: tp.own(n) for n, c in tp.calls.items() if c and not n.startswith("kernel:")}
     kern = sum(v for n, v in tp.inclusive.items() if n.startswith("kernel:"))
     return {"cpu": cpu, "iterations": iters, "kernels": kern,
@@ -201,15 +209,11 @@ def compiled_share(planner: str, maps, seed: int = 0) -> dict:
     from rp2b.runner import run
     run(planner, "M3", seed=seed, budget_scale=0.02)      # imports and compiled kernels loaded first
     plain = json.dumps(run(planner, maps[0], seed=seed).comparable(), sort_keys=True, default=str)
-    cpu, fes = 0.0, 0
     with timed_kernels() as tk:
-        for k, m in enumerate(maps):
-            c0 = time.process_time()
-            r = run(planner, m, seed=seed)
-            cpu += time.process_time() - c0
-            fes += int(r.fes_used)
-            if k == 0 and json.dumps(r.comparable(), sort_keys=True, default=str) != plain:
-                raise RuntimeError(f"{planner} on {m}: the timed run's record differs from the plain run's")
+        cpu, records = _timed_runs(planner, maps, seed)
+    fes = sum(int(r.fes_used) for r in records)
+    if json.dumps(records[0].comparable(), sort_keys=True, default=str) != plain:
+        raise RuntimeError(f"{planner} on {maps[0]}: the timed run's record differs from the plain run's")
     by_name = {k: v for k, v in sorted(tk.seconds.items(), key=lambda kv: -kv[1]) if v > 0}
     return {"cpu": cpu, "fes": fes, "kernels": sum(by_name.values()), "by_name": by_name}
 

@@ -173,21 +173,23 @@ def _same_runs(path: str | Path, planner: str, settings: dict, budget_scale: flo
     """The records of another job's output ``path`` that are runs of this job: (map, seed) -> record,
     for the records of ``planner`` with status ok whose full settings are this job's (the planner's
     defaults with ``settings`` over them), at the same budget scale and cost options."""
+    from inspect import signature
+
     from .aggregate import read_job_output
-    from .cost import DEFAULT_BETA, DEFAULT_SPLINE_POINTS
     from .registry import get_planner
+    from .runner import run
     effective = get_planner(planner)(**settings).settings
     effective = json.loads(json.dumps(effective))      # as a record holds them (JSON types)
-    # the runner's cost options with this job's over them
-    options = {"spline_points": DEFAULT_SPLINE_POINTS, "beta": DEFAULT_BETA, "violation_mode": "sum",
-               "charge_reward_queries": False, **cost_options}
+    defaults = signature(run).parameters                # the runner's cost options, this job's over them
     out = {}
     for rec in read_job_output(path):
         if rec.get("planner") != planner or rec.get("status") != "ok" or rec.get("settings") != effective:
             continue
         if rec.get("budget_scale") != budget_scale:
             continue
-        if rec.get("cost_options") != options:
+        held = rec.get("cost_options") or {}
+        if not set(cost_options) <= set(held) or \
+                any(held[k] != cost_options.get(k, defaults[k].default) for k in held if k in defaults):
             continue
         out[(rec["map"], int(rec["seed"]))] = rec
     return out
