@@ -2,7 +2,7 @@
 
     python -m report tables STATS_DIR --out TABLES_DIR
     python -m report figures RUNS.parquet STATS_DIR [--suites SUITES.json] --out FIG_DIR [--maps M1,M2]
-                                                               [--highlight P1,P2]
+                                                               [--highlight P1,P2] [--jobs N]
     python -m report html RUNS.parquet STATS_DIR TABLES_DIR FIG_DIR --out REPORT.html [--link]
     python -m report paper-run RUNS.parquet --out docs/paper_run [--paper-like V.parquet ...]
     python -m report fidelity {run,collect,compare,rank,bootstrap} ...   (docs/fidelity.md)
@@ -34,6 +34,7 @@ def main(argv=None) -> int:
                    help="comma-separated planners drawn in every per-map figure of their suites, whatever their "
                         "rank (the convergence plots otherwise draw the top ones) and violin_exclude (the pipeline "
                         "passes the planners it ranks against a reference archive)")
+    f.add_argument("--jobs", type=int, default=1, help="draw the figures in N worker processes (the same files)")
     h = sub.add_parser("html", help="one HTML report")
     h.add_argument("runs")
     h.add_argument("stats_dir")
@@ -62,7 +63,7 @@ def main(argv=None) -> int:
         cfg = load_suites(args.suites) if args.suites else None
         build_figures(runs, args.stats_dir, args.out, cfg=cfg,
                       maps=args.maps.split(",") if args.maps else None, log=log,
-                      highlight=[s for s in args.highlight.split(",") if s])
+                      highlight=[s for s in args.highlight.split(",") if s], jobs=args.jobs)
         return 0
     if args.cmd == "html":
         from .html import build_html

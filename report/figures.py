@@ -503,127 +503,198 @@ def convergence_planners(stats_dir: Path, suite: str, algs, k: int, with_traces:
     return top + added, added
 
 
+# ----------------------------------------------------------------------------- drawing in order
+
+_TASKS: list = []     # the plan being drawn, inherited by forked workers
+
+
+def _draw_task(i: int):
+    fn, args, kwargs = _TASKS[i]
+    return fn(*args, **kwargs)
+
+
+class _Plan:
+    """The figures of :func:`build_figures`, collected in order, then drawn: one after the other
+    in this process, or by ``jobs`` forked worker processes (which inherit the data, so nothing
+    large is copied to them). The results are taken in the order of the plan either way, so the
+    captions (``figures.json``) and the progress lines come in the same order, and every figure
+    is drawn by the same function from the same data: the same files. (The critical-difference
+    diagrams of scikit-posthocs depend on the process's string-hash seed; forked workers share it.)"""
+
+    def __init__(self, log):
+        self._log = log
+        self.tasks: list = []     # (function, args, kwargs), one per figure call
+        self.entries: list = []   # (task, caption(s), line to log after it) or (None, None, line)
+
+    def later(self, fn, *args, **kwargs) -> int:
+        """A figure call to make; returns its place in the plan (for :meth:`done`)."""
+        self.tasks.append((fn, args, kwargs))
+        return len(self.tasks) - 1
+
+    def done(self, task: int, caption, logged: str | None = None) -> None:
+        """The caption of the file(s) the call ``task`` returns (a path, None: no figure, or a list
+        of paths: ``caption`` a list with one per path, or one caption for all)."""
+        self.entries.append((task, caption, logged))
+
+    def log(self, line: str) -> None:
+        """A progress line, printed when the figures planned before it are drawn."""
+        self.entries.append((None, None, line))
+
+    def draw(self, jobs: int = 1) -> dict:
+        """Draw the plan; returns {file name: caption} in the plan's order."""
+        global _TASKS
+        pool = None
+        if jobs > 1 and len(self.tasks) > 1:
+            import multiprocessing
+            _TASKS = self.tasks
+            pool = multiprocessing.get_context("fork").Pool(min(int(jobs), len(self.tasks)))
+            results = pool.imap(_draw_task, range(len(self.tasks)), chunksize=1)
+        else:
+            results = (fn(*args, **kwargs) for fn, args, kwargs in self.tasks)
+        captions: dict[str, str] = {}
+        ok = False
+        try:
+            for task, caption, logged in self.entries:
+                if task is not None:
+                    got = next(results)
+                    paths = got if isinstance(got, (list, tuple)) else [got]
+                    caps = caption if isinstance(caption, list) else [caption] * len(paths)
+                    for p, c in zip(paths, caps):
+                        if p is not None:
+                            captions[Path(p).name] = c
+                    if got is None:
+                        continue
+                if logged:
+                    self._log(logged)
+            ok = True
+        finally:
+            if pool is not None:
+                if ok:
+                    pool.close()
+                else:
+                    pool.terminate()
+                pool.join()
+            _TASKS = []
+        return captions
+
+
 def build_figures(runs: pd.DataFrame, stats_dir: str | Path, out: str | Path, cfg: dict | None = None,
-                  maps=None, log=print, highlight=()) -> dict:
+                  maps=None, log=print, highlight=(), jobs: int = 1) -> dict:
     """Write every figure the data supports; returns {file name: caption}
     (also written as ``figures.json``). ``highlight``: planners drawn in every per-map figure of
     their suites (the convergence plots add them to the top ones; ``violin_exclude`` does not apply
-    to them), for a planner ranked against an archive."""
+    to them), for a planner ranked against an archive. ``jobs`` > 1 draws the figures in that many
+    worker processes (:class:`_Plan`); the files and the captions are the same."""
     sd, od = Path(stats_dir), Path(out)
     od.mkdir(parents=True, exist_ok=True)
     manifest = json.loads((sd / "manifest.json").read_text()) if (sd / "manifest.json").exists() else {}
     if cfg is None:
         cfg = manifest.get("config") or load_suites(None)
-    captions: dict[str, str] = {}
-
-    def done(p, caption):
-        if p is not None:
-            captions[Path(p).name] = caption
+    plan = _Plan(log)
+    done, later = plan.done, plan.later
 
     main = main_runs(runs)
     all_maps = map_order(main["map"]) if maps is None else list(maps)
     rl = manifest.get("rl_configuration") or {}
     rl_note = (" RL part: " + ", ".join(f"{k} {v}" for k, v in rl.items()) + " configuration.") if rl else ""
     planners = sorted(main["planner"].unique())
-    done(map_gallery(all_maps, od / "map_gallery.png"),
+    done(later(map_gallery, all_maps, od / "map_gallery.png"),
          "The maps (obstacles blue, start yellow circle, goal green square).")
-    log(f"figures: map gallery ({len(all_maps)} maps)")
+    plan.log(f"figures: map gallery ({len(all_maps)} maps)")
     with_traces = set(main.loc[main["trace_fes"].map(_has_trace), "planner"]) if "trace_fes" in main else set()
     exclude = cfg.get("violin_exclude", [])
     top_k = int(cfg.get("convergence_top", 7))
     for name, sdef in suite_definitions(cfg).items():
         algs, _ = resolve_names(sdef["algorithms"], planners)
         if len(algs) < 2:
-            log(f"figures: suite {name} skipped (fewer than 2 algorithms in the table)")
+            plan.log(f"figures: suite {name} skipped (fewer than 2 algorithms in the table)")
             continue
         ex, _ = resolve_names(exclude, algs)
         ex = [a for a in ex if a not in highlight]
         top, added = convergence_planners(sd, name, algs, top_k, with_traces, highlight)
         also = f", and {', '.join(added)}" if added else ""
         for i, m in enumerate(all_maps, 1):
-            done(violin(main, m, algs, od / f"violin_{safe(name)}_{safe(m)}.png", exclude=ex),
+            done(later(violin, main, m, algs, od / f"violin_{safe(name)}_{safe(m)}.png", exclude=ex),
                  f"{m}: cost of every run of the {name} suite; black line mean, red dashed median"
                  + (f"; left out: {', '.join(ex)}" if ex else "") + "." + rl_note)
             if top:
-                done(convergence(main, m, top, od / f"convergence_{safe(name)}_{safe(m)}.png"),
+                done(later(convergence, main, m, top, od / f"convergence_{safe(name)}_{safe(m)}.png"),
                      f"{m}: median best-so-far cost against evaluations (log-log), top {len(top) - len(added)} "
                      f"of the {name} suite by Friedman rank among those with traces{also}." + rl_note)
-            done(paths(main, m, algs, od / f"paths_{safe(name)}_{safe(m)}.png"),
+            done(later(paths, main, m, algs, od / f"paths_{safe(name)}_{safe(m)}.png"),
                  f"{m}: the median-cost path of each algorithm of the {name} suite (cost in the legend)."
                  + rl_note)
             if i % 10 == 0 or i == len(all_maps):
-                log(f"figures: suite {name}: {i}/{len(all_maps)} maps")
+                plan.log(f"figures: suite {name}: {i}/{len(all_maps)} maps")
         cp = sd / f"{name}_wilcoxon_categories.csv"
         info = manifest.get("suites", {}).get(name, {})
         if cp.exists():
-            ps = wilcoxon_bars(pd.read_csv(cp), info.get("reference") or sdef.get("reference", "reference"),
-                               od / f"wilcoxon_{safe(name)}_algorithms.png",
-                               od / f"wilcoxon_{safe(name)}_categories.png")
-            done(ps[0], f"Wilcoxon signs over all maps, {name} suite (+: the reference is better).")
-            done(ps[1], f"Wilcoxon signs per map category, {name} suite.")
+            ps = later(wilcoxon_bars, pd.read_csv(cp), info.get("reference") or sdef.get("reference", "reference"),
+                       od / f"wilcoxon_{safe(name)}_algorithms.png", od / f"wilcoxon_{safe(name)}_categories.png")
+            done(ps, [f"Wilcoxon signs over all maps, {name} suite (+: the reference is better).",
+                      f"Wilcoxon signs per map category, {name} suite."])
         pp = sd / f"{name}_posthoc.csv"
         if pp.exists():
             meta = json.loads((sd / f"{name}_posthoc.json").read_text())
             pv = pd.read_csv(pp, index_col=0)
-            done(cd_diagram(pd.Series(meta["mean_ranks"]), pv, meta["critical_difference"], meta["alpha"],
-                            meta["method"], od / f"cd_{safe(name)}.png"),
+            done(later(cd_diagram, pd.Series(meta["mean_ranks"]), pv, meta["critical_difference"], meta["alpha"],
+                       meta["method"], od / f"cd_{safe(name)}.png"),
                  f"Critical-difference diagram, {name} suite ({meta['method']}); linked algorithms are not "
                  f"significantly different.")
         ep = sd / f"{name}_ecdf.csv"
         if ep.exists():
-            done(ecdf_figure(pd.read_csv(ep), f"Runtime ECDF, {name} suite", od / f"ecdf_{safe(name)}.png"),
+            done(later(ecdf_figure, pd.read_csv(ep), f"Runtime ECDF, {name} suite", od / f"ecdf_{safe(name)}.png"),
                  f"Runtime ECDF of the {name} suite: the share of (map, target, run) triples reached by each "
                  f"budget fraction; targets f_ref (1 + delta), delta log-spaced from 1e-4 to 10 (in the legend: "
                  f"the share at the full budget). Planners without a convergence trace are left out.")
-        log(f"figures: suite {name} done")
+        plan.log(f"figures: suite {name} done")
     if (sd / "page.json").exists():
         pj = json.loads((sd / "page.json").read_text())
         diffs = pd.read_csv(sd / "page_differences.csv", index_col=0)
-        done(page_figure(pj, diffs, od / "page_trend.png"),
+        done(later(page_figure, pj, diffs, od / "page_trend.png"),
              f"Page test: {pj['a']} - {pj['b']} of median best-so-far at {pj['n_cut_points']} cut points on "
              f"{pj['n_maps']} maps; {pj['direction']}.")
-        log("figures: page trend")
+        plan.log("figures: page trend")
     if (sd / "sensitivity.csv").exists():
         sj = json.loads((sd / "sensitivity.json").read_text())
-        ps = sensitivity_figures(pd.read_csv(sd / "sensitivity.csv"), sj.get("params", []),
-                                 od / "sensitivity_heatmap.png", od / "sensitivity_bars.png")
-        for p in ps:
-            done(p, f"Sensitivity of {sj['planner']}: Friedman mean rank of each configuration "
-                    f"(best {sj['best_variant']}).")
-        log("figures: sensitivity")
+        done(later(sensitivity_figures, pd.read_csv(sd / "sensitivity.csv"), sj.get("params", []),
+                   od / "sensitivity_heatmap.png", od / "sensitivity_bars.png"),
+             f"Sensitivity of {sj['planner']}: Friedman mean rank of each configuration "
+             f"(best {sj['best_variant']}).")
+        plan.log("figures: sensitivity")
     if (sd / "warm_start.csv").exists():
-        done(warm_start_figure(pd.read_csv(sd / "warm_start.csv"), od / "warm_start.png"),
+        done(later(warm_start_figure, pd.read_csv(sd / "warm_start.csv"), od / "warm_start.png"),
              "Cold against warm start: per-map median cost.")
-        log("figures: warm start")
+        plan.log("figures: warm start")
     if "study" in runs.columns:
-        p = warm_start_convergence(runs, od / "warm_start_convergence.png")
-        if p is not None:
-            done(p, "Cold against warm start: median best-so-far cost against evaluations, per map "
-                    "(the warm runs start from the Q-table / Q-network a cold run saved).")
-            log("figures: warm start convergence")
+        done(later(warm_start_convergence, runs, od / "warm_start_convergence.png"),
+             "Cold against warm start: median best-so-far cost against evaluations, per map "
+             "(the warm runs start from the Q-table / Q-network a cold run saved).",
+             logged="figures: warm start convergence")
     rl = manifest.get("studies", {}).get("rl")
     if rl and "study" in runs.columns:
         fm = rl.get("figure_maps") or map_order(runs.loc[runs["study"] == "rl", "map"])[:8]
-        done(rl_convergence(runs, fm, od / "rl_convergence.png"),
+        done(later(rl_convergence, runs, fm, od / "rl_convergence.png"),
              "What the RL part adds: median best-so-far cost against evaluations of MODE, the learning "
              "QSMODE and DQSMODE (rl study, the same seeds) and the warm-started DQSMODE (warm_start study).")
         if (sd / "rl_study.csv").exists():
-            done(rl_goal_share(pd.read_csv(sd / "rl_study.csv"), od / "rl_goal_share.png"),
+            done(later(rl_goal_share, pd.read_csv(sd / "rl_study.csv"), od / "rl_goal_share.png"),
                  "Share of the iterations (with a collision-free path in the population) whose greedy rollout "
                  "reached the goal, per configuration of the rl study.")
-        log("figures: rl study")
+        plan.log("figures: rl study")
     if (sd / "bayes.csv").exists():
         bt = pd.read_csv(sd / "bayes.csv")
         for g, gt in bt.groupby("group", sort=False):
-            done(bayes_figure(gt, f"Bayesian signed-rank test: {g}", od / f"bayes_{safe(g)}.png"),
+            done(later(bayes_figure, gt, f"Bayesian signed-rank test: {g}", od / f"bayes_{safe(g)}.png"),
                  f"Bayesian signed-rank test ({g}) on per-map normalised median costs: posterior "
                  f"probability that A is better, that the two are practically equivalent (within the rope), "
                  f"that B is better.")
-        log("figures: bayesian tests")
+        plan.log("figures: bayesian tests")
     if (sd / "rl_study_ecdf.csv").exists():
-        done(ecdf_figure(pd.read_csv(sd / "rl_study_ecdf.csv"), "Runtime ECDF, rl study configurations",
-                         od / "ecdf_rl_study.png"),
+        done(later(ecdf_figure, pd.read_csv(sd / "rl_study_ecdf.csv"), "Runtime ECDF, rl study configurations",
+                   od / "ecdf_rl_study.png"),
              "Runtime ECDF of the rl study's configurations (common seeds; the ablations on their own maps).")
+    captions = plan.draw(jobs)
     (od / "figures.json").write_text(json.dumps(captions, indent=2) + "\n")
     log(f"figures: {len(captions)} files in {od}")
     return captions

@@ -54,6 +54,42 @@ def test_every_figure_produced_and_non_empty(built):
     assert set(expected) <= set(caps) and all(caps[n] for n in expected)
 
 
+@pytest.mark.slow
+def test_figures_drawn_by_two_workers_are_the_serial_ones(built, tmp_path):
+    """--jobs 2: every file byte for byte the serial drawing's (the workers are forked, so they share
+    the hash seed that orders scikit-posthocs' CD-diagram bars), the captions in the same order,
+    and the progress lines in the same order."""
+    figs = built["root"] / "figs"
+    lines = []
+    caps = build_figures(built["runs"], built["root"] / "stats", tmp_path, cfg=load_suites(None), log=lines.append,
+                         jobs=2)
+    assert list(caps.items()) == list(built["captions"].items())
+    assert list(json.loads((tmp_path / "figures.json").read_text())) == list(built["captions"])
+    for name in caps:
+        assert (tmp_path / name).read_bytes() == (figs / name).read_bytes(), name
+    serial = []
+    build_figures(built["runs"], built["root"] / "stats", tmp_path / "serial", cfg=load_suites(None),
+                  log=serial.append, maps=MAPS[:1])
+    two = []
+    build_figures(built["runs"], built["root"] / "stats", tmp_path / "two", cfg=load_suites(None),
+                  log=two.append, maps=MAPS[:1], jobs=2)
+    assert [x.replace(str(tmp_path / "two"), "D") for x in two] == \
+        [x.replace(str(tmp_path / "serial"), "D") for x in serial]
+    assert any("suite metaheuristics: 1/1 maps" in x for x in two)
+
+
+def test_a_failing_figure_stops_the_workers_with_its_error(tmp_path):
+    from report.figures import _Plan
+
+    def fail(path):
+        raise ValueError(f"cannot draw {path}")
+    plan = _Plan(lambda m: None)
+    plan.done(plan.later(fail, "x.png"), "x")
+    plan.done(plan.later(fail, "y.png"), "y")
+    with pytest.raises(ValueError, match="cannot draw x.png"):
+        plan.draw(jobs=2)
+
+
 def test_convergence_draws_the_top_planners_and_the_highlighted_ones(tmp_path):
     pd.DataFrame({"algorithm": ["A", "B", "C", "D", "E"], "mean_rank": [3.0, 1.0, 2.0, 5.0, 4.0]}).to_csv(
         tmp_path / "s_friedman.csv", index=False)

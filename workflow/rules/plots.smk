@@ -12,9 +12,11 @@ rule figures:
                category="Figures"),
     log:
         f"{LOGS}/figures.log",
+    threads: 2     # two worker processes drawing (capped by --cores)
     params:
         # the planners ranked against a reference archive, drawn in every per-map figure
         highlight=highlight_arg(),
     shell:
         "python -m report figures {input.runs} {input.stats} --suites {input.suites} --out {output}{params.highlight}"
+        " --jobs {threads}"
         " > {log} 2>&1"
