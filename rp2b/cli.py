@@ -13,7 +13,7 @@ Commands:
   aggregate OUT JOB...    job outputs -> the tidy results table (Parquet)
   bench [--suite S]       speed benchmarks: cost (default), evaluate, rl, metaheuristics, classical, per_evaluation,
                           compiled_share
-  estimate CONFIG         an experiment's jobs, runs and expected time [--cores N] (rp2b/estimate.py)
+  estimate CONFIG         an experiment's jobs, runs and expected time [--cores N] [--host-speed] (rp2b/estimate.py)
                           [--measure-times OUT]: time its planners here first
 """
 from __future__ import annotations
@@ -326,8 +326,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--measure-times", metavar="OUT",
                     help="time one full-budget run of every planner of CONFIG on each of its maps here, "
                          "and write the per-run time table OUT")
-    sp.add_argument("--parallel", type=int, default=2, help="with --measure-times: runs at a time (default 2)")
-    sp.add_argument("--seed", type=int, default=0, help="with --measure-times: the runs' seed (default 0)")
+    sp.add_argument("--host-speed", action="store_true",
+                    help="time a few of the table's runs first and give the expected time at this machine's "
+                         "speed now too")
+    sp.add_argument("--parallel", type=int, default=2,
+                    help="with --measure-times or --host-speed: runs at a time (default 2)")
+    sp.add_argument("--seed", type=int, default=0, help="with --measure-times or --host-speed: the runs' seed "
+                                                        "(default 0)")
     sp = sub.add_parser("bench", help="speed benchmarks (extra arguments go to the suite)")
     sp.add_argument("--suite", choices=sorted(BENCH_SUITES), default="cost")
     return p

@@ -16,7 +16,7 @@ cell at DQSMODE's defaults) takes their records and counts its start-up only.
 Runs already recorded under the experiment's results (``results/<name>/runs/``) count as done, so
 a resumed experiment says what is left.
 
-    python -m rp2b estimate config/paper.yaml [--cores 2] [--times FILE] [--results DIR]
+    python -m rp2b estimate config/paper.yaml [--cores 2] [--times FILE] [--results DIR] [--host-speed]
     python -m rp2b estimate --write-times rp2b/data/run_times.csv --from results/paper/runs.parquet
     python -m rp2b estimate config/paper.yaml --measure-times rp2b/data/run_times.csv [--parallel 2]
 
@@ -25,6 +25,12 @@ every planner the experiment's jobs name on each of its maps, at the full budget
 processes at a time (two, as the experiment runs on this machine's two cores), nothing else
 running (:func:`measure_times`). One run per (planner, map) is 1/30 of the paper experiment's
 main study, a few CPU minutes.
+
+The host's speed drifts (on this shared machine by up to 2x within an hour), so a table made in one
+hour can be far from the next: ``--host-speed`` times a few of the table's runs first (the three
+planners with the most work in the experiment, each on its fastest, median and slowest map:
+:func:`sample_for_speed`, :func:`host_speed`; about 15 s) and adds the expected wall time at the
+speed they show. Its ratio also takes in any change of the planners' code since the table was made.
 """
 from __future__ import annotations
 
@@ -39,7 +45,7 @@ import pandas as pd
 from .pipeline import VARIANT_STUDIES, Experiment, Job
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
-           "runs_done", "measure_startup", "measure_times", "load_experiment"]
+           "runs_done", "measure_startup", "measure_times", "load_experiment", "sample_for_speed", "host_speed"]
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
@@ -93,32 +99,80 @@ def _timed_run(task: tuple[str, str, int]) -> tuple[str, str, float, float, str]
     return planner, map_id, float(r.wall_time), time.process_time() - c0, r.status
 
 
-def measure_times(planners, maps, *, parallel: int = 2, seed: int = 0, log=print) -> pd.DataFrame:
-    """Seconds of one full-budget run of each planner on each map, measured here: ``parallel``
-    worker processes take the (planner, map) pairs, longest planners first, so the machine is
-    as loaded as in an experiment with that many jobs at a time. Columns planner, map, seconds
-    (the run's wall time, the quantity :func:`times_from_runs` takes from records), cpu, runs (1)."""
+def _time_runs(tasks, parallel: int, log) -> list[dict]:
+    """The runs ``tasks`` (planner, map, seed) timed by ``parallel`` worker processes, in the order
+    they finish: rows planner, map, seconds (the run's wall time), cpu, runs (1)."""
     import multiprocessing as mp
-    import os
     import time
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    tasks = [(p, m, int(seed)) for p in planners for m in maps]
-    # the largest maps first, so the pool's last tasks are short and no worker idles long at the end
-    order = {m: i for i, m in enumerate(maps)}
-    tasks.sort(key=lambda t: -order[t[1]])
     rows, t0 = [], time.perf_counter()
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
     with ctx.Pool(max(1, int(parallel)), maxtasksperchild=None) as pool:
         for i, (p, m, wall, cpu, status) in enumerate(pool.imap_unordered(_timed_run, tasks, chunksize=1), 1):
             if status != "ok":
-                raise RuntimeError(f"measuring run times: {p} on {m} (seed {seed}) ended with status {status!r}")
+                raise RuntimeError(f"measuring run times: {p} on {m} (seed {tasks[0][2]}) ended with status "
+                                   f"{status!r}")
             rows.append({"planner": p, "map": m, "seconds": wall, "cpu": cpu, "runs": 1})
             if i % 50 == 0 or i == len(tasks):
                 log(f"  {i}/{len(tasks)} runs measured ({time.perf_counter() - t0:.0f} s)")
+    return rows
+
+
+def measure_times(planners, maps, *, parallel: int = 2, seed: int = 0, log=print) -> pd.DataFrame:
+    """Seconds of one full-budget run of each planner on each map, measured here: ``parallel``
+    worker processes take the (planner, map) pairs, longest planners first, so the machine is
+    as loaded as in an experiment with that many jobs at a time. Columns planner, map, seconds
+    (the run's wall time, the quantity :func:`times_from_runs` takes from records), cpu, runs (1)."""
+    tasks = [(p, m, int(seed)) for p in planners for m in maps]
+    # the largest maps first, so the pool's last tasks are short and no worker idles long at the end
+    order = {m: i for i, m in enumerate(maps)}
+    tasks.sort(key=lambda t: -order[t[1]])
+    rows = _time_runs(tasks, parallel, log)
     out = pd.DataFrame(rows)
     out["_p"] = out["planner"].map({p: i for i, p in enumerate(planners)})
     out["_m"] = out["map"].map(order)
     return out.sort_values(["_p", "_m"]).drop(columns=["_p", "_m"]).reset_index(drop=True)
+
+
+def sample_for_speed(exp: Experiment, times: pd.DataFrame, *, planners: int = 3, maps: int = 3) -> list:
+    """The (planner, map) pairs :func:`host_speed` times: the ``planners`` planners with the most
+    expected work in ``exp`` (runs x the table's time), each on ``maps`` of its maps spread over
+    its table times (for 3: its fastest, its median and its slowest map)."""
+    per = {(p, m): s for p, m, s in zip(times["planner"], times["map"], times["seconds"])}
+    work: dict[str, float] = {}
+    own: dict[str, set] = {}
+    for job in exp.jobs:
+        lo, hi = (int(x) for x in job.runs.split("-"))
+        n = (hi - lo + 1) * (2 if job.warm_start else 1)
+        for m in job.maps:
+            s = per.get((job.planner, m))
+            if s is not None and math.isfinite(s):
+                work[job.planner] = work.get(job.planner, 0.0) + n * s
+                own.setdefault(job.planner, set()).add(m)
+    pairs = []
+    for p in sorted(work, key=lambda k: (-work[k], k))[:max(1, int(planners))]:
+        ms = sorted(own[p], key=lambda m: (per[(p, m)], m))
+        k = min(max(1, int(maps)), len(ms))
+        at = sorted({round(i * (len(ms) - 1) / (k - 1)) for i in range(k)}) if k > 1 else [len(ms) // 2]
+        pairs += [(p, ms[i]) for i in at]
+    return pairs
+
+
+def host_speed(times: pd.DataFrame, pairs, *, parallel: int = 2, seed: int = 0) -> dict:
+    """How fast this machine runs now against the per-run table: the (planner, map) ``pairs``
+    timed here at the full budget as :func:`measure_times` times them (``parallel`` at a time, as
+    the table was made), and ``speed`` = their seconds in the table / their seconds now (above 1:
+    faster than when the table was made, the host's speed or the code's). Also ``runs``,
+    ``table_s``, ``measured_s`` and ``cpu_s``."""
+    per = {(p, m): s for p, m, s in zip(times["planner"], times["map"], times["seconds"])}
+    missing = [pm for pm in pairs if pm not in per]
+    if missing:
+        raise ValueError(f"host speed: the per-run table has no time for {missing}")
+    rows = _time_runs([(p, m, int(seed)) for p, m in pairs], parallel, lambda line: None)
+    table = float(sum(per[(r["planner"], r["map"])] for r in rows))
+    measured = float(sum(r["seconds"] for r in rows))
+    return {"speed": table / measured if measured > 0 else float("nan"), "runs": len(rows), "table_s": table,
+            "measured_s": measured, "cpu_s": float(sum(r["cpu"] for r in rows))}
 
 
 @dataclass
@@ -139,7 +193,7 @@ class Estimate:
     def wall_s(self, cores: int) -> float:
         return self.cpu_s / max(1, int(cores))
 
-    def summary(self, cores: int, source: str = "") -> str:
+    def summary(self, cores: int, source: str = "", speed: dict | None = None) -> str:
         studies = ", ".join(f"{k} {v / 3600:.2f}" for k, v in self.work_s.items())
         done = f"; {self.runs_done} of {self.runs} runs already done" if self.runs_done else ""
         if self.runs_archived:
@@ -151,6 +205,10 @@ class Estimate:
                  f"start-up {self.startup_s / 3600:.2f}): "
                  f"about {_hours(self.wall_s(cores))} wall on {cores} core{'s' if cores != 1 else ''} "
                  f"for the runs (the aggregation, statistics, figures and report after them come on top)"]
+        if speed is not None:
+            lines.append(f"this machine now runs {speed['runs']} of the table's runs at {speed['speed']:.2f}x the "
+                         f"table's speed ({speed['measured_s']:.1f} s against {speed['table_s']:.1f} s): about "
+                         f"{_hours(self.wall_s(cores) / speed['speed'])} wall for the runs at that speed")
         if source:
             lines.append(f"(per-run times: {source})")
         if self.missing:
@@ -355,5 +413,11 @@ def main(args) -> int:
     times, source = load_times(tpath)
     results = Path(args.results) if args.results else Path("results") / exp.name
     est = estimate(exp, times, results=results if results.is_dir() else None, startup_s=args.startup)
-    print(est.summary(args.cores, source))
+    speed = None
+    if getattr(args, "host_speed", False):
+        pairs = sample_for_speed(exp, times)
+        print(f"timing {len(pairs)} runs of the table ({', '.join(f'{p} {m}' for p, m in pairs)}), "
+              f"{args.parallel} at a time, for this machine's speed now (nothing else should run)", flush=True)
+        speed = host_speed(times, pairs, parallel=args.parallel, seed=args.seed)
+    print(est.summary(args.cores, source, speed))
     return 0

@@ -128,3 +128,53 @@ def test_measuring_times_needs_an_experiment(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 2 and "--measure-times needs the experiment config" in r.stdout
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_the_speed_sample_is_the_heaviest_planners_on_their_fastest_median_and_slowest_maps():
+    from rp2b.estimate import sample_for_speed
+    maps = ["M1", "M2", "M3", "M4", "M5"]
+    exp = _exp(planners=["DE", "GWO", "A*"], maps=maps)
+    t = pd.DataFrame({"planner": ["DE"] * 5 + ["GWO"] * 5 + ["A*"] * 5, "map": maps * 3,
+                      "seconds": [5.0, 1.0, 3.0, 2.0, 4.0] + [0.1, 0.2, 0.3, 0.4, 0.5] + [9.0, 9.0, 9.0, 9.0, 9.0]})
+    # work: A* 3 x 45 s, DE 3 x 15 s, GWO 3 x 1.5 s; DE's maps by time M2 < M4 < M3 < M5 < M1
+    assert sample_for_speed(exp, t, planners=2) == [("A*", "M1"), ("A*", "M3"), ("A*", "M5"),
+                                                     ("DE", "M2"), ("DE", "M3"), ("DE", "M1")]
+    assert sample_for_speed(exp, t, planners=1, maps=1) == [("A*", "M3")]
+    assert sample_for_speed(exp, t, planners=5, maps=9)[-5:] == [("GWO", m) for m in maps]
+
+
+def test_host_speed_is_the_tables_seconds_over_the_seconds_measured_now(monkeypatch):
+    import rp2b.estimate as E
+    calls = []
+
+    def fake(tasks, parallel, log):
+        calls.append((list(tasks), parallel))
+        return [{"planner": p, "map": m, "seconds": {"M1": 1.0, "M2": 3.0}[m], "cpu": 0.5, "runs": 1}
+                for p, m, _ in tasks]
+    monkeypatch.setattr(E, "_time_runs", fake)
+    s = E.host_speed(TIMES, [("DE", "M1"), ("DE", "M2")], parallel=2, seed=4)
+    assert calls == [([("DE", "M1", 4), ("DE", "M2", 4)], 2)]
+    assert s["speed"] == pytest.approx(6.0 / 4.0) and s["runs"] == 2 and s["cpu_s"] == 1.0
+    e = estimate(_exp(), TIMES, startup_s=0.0)
+    line = e.summary(2, speed=s).splitlines()[2]
+    assert "at 1.50x the table's speed (4.0 s against 6.0 s)" in line
+    with pytest.raises(ValueError, match=r"no time for \[\('GWO', 'M1'\)\]"):
+        E.host_speed(TIMES, [("GWO", "M1")])
+
+
+def test_the_command_measures_the_hosts_speed_on_real_runs(tmp_path):
+    """--host-speed on a real (small) experiment: the sample is run here, and the speed is the
+    table's seconds over the measured ones."""
+    t = pd.DataFrame({"planner": ["DE", "DE", "A*", "A*"], "map": ["M1", "M2", "M1", "M2"],
+                      "seconds": [0.2, 0.3, 0.05, 0.05]})
+    write_times(t, tmp_path / "t.csv", "a test table")
+    cfg = {"experiment": "est", "planners": ["DE", "A*"], "maps": ["M1", "M2"], "runs": 1, "budget_scale": 0.05,
+           "base_seed": 1, "maps_per_job": {"default": 1, "classical": 2}}
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "est.yaml").write_text(yaml.safe_dump(cfg))
+    r = subprocess.run([sys.executable, "-m", "rp2b", "estimate", str(tmp_path / "config" / "est.yaml"),
+                        "--times", str(tmp_path / "t.csv"), "--host-speed", "--parallel", "1"],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "timing 4 runs of the table (DE M1, DE M2, A* M1, A* M2), 1 at a time" in r.stdout
+    assert "this machine now runs 4 of the table's runs at " in r.stdout
