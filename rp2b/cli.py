@@ -210,7 +210,8 @@ def cmd_estimate(args) -> int:
 #: The speed benchmarks: the ``benchmarks`` package, one module per suite (loaded by name, as the
 #: registry loads the planner packages).
 BENCH_SUITES = {s: f"benchmarks.{s}"
-                for s in ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation", "compiled_share")}
+                for s in ("cost", "evaluate", "rl", "metaheuristics", "classical", "per_evaluation", "compiled_share",
+                          "lockstep")}
 
 
 def cmd_bench(args, rest) -> int:

@@ -6,6 +6,7 @@ import re
 import subprocess
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -449,3 +450,30 @@ def test_the_phase_breakdown_splits_a_run_into_its_methods_own_python_time(capsy
     assert cli_main(["bench", "--suite", "compiled_share", "--planners", "DE", "--maps", "M1", "--phases", "3"]) == 0
     out = capsys.readouterr().out
     assert "DE: where the Python layer is" in out and "DE.ask" in out
+
+
+def _copy_of_the_code(dest):
+    import shutil
+    root = Path(__file__).resolve().parents[1]
+    for d in ("rp2b", "planners", "baselines", "benchmarks"):
+        shutil.copytree(root / d, dest / d, ignore=shutil.ignore_patterns("*.pyc"))
+    return dest
+
+
+def test_the_lockstep_benchmark_runs_two_checkouts_side_by_side(tmp_path):
+    """``bench --suite lockstep``: the same code on both sides gives identical results; a
+    baseline whose planner differs is caught (exit 1); a folder that is no checkout is refused."""
+    from benchmarks.lockstep import lockstep, main as lockstep_main
+    base = _copy_of_the_code(tmp_path / "base")
+    lines = []
+    r = lockstep(base, ["DE"], ["M1", "M2"], budget_scale=0.1, log=lines.append)
+    assert r["DE"]["identical"] and r["DE"]["runs"] == 2
+    assert r["DE"]["here"] > 0 and r["DE"]["baseline"] > 0 and r["DE"]["ratio"] > 0
+    assert lines[0].startswith("DE") and "results identical" in lines[0]
+    de = base / "baselines" / "metaheuristics" / "de.py"
+    text = de.read_text()
+    assert '"F": 0.5,' in text
+    de.write_text(text.replace('"F": 0.5,', '"F": 0.6,'))     # another differential weight
+    assert lockstep_main(["--baseline", str(base), "--planners", "DE", "--maps", "M1",
+                          "--budget-scale", "0.1"]) == 1
+    assert lockstep_main(["--baseline", str(tmp_path), "--planners", "DE", "--maps", "M1"]) == 2
