@@ -197,12 +197,24 @@ class MODE(Planner):
         self._reduce_population()
 
     def _update_probs(self, rates: np.ndarray) -> None:
+        """p = clip(rates / sum(rates), prob_min, prob_max), normalised; equal probabilities when a
+        rate is 0. On the N_OPS numbers as Python floats: the same operations in the same order as
+        NumPy's (its sum of fewer than eight numbers adds them left to right), without the
+        per-call cost of NumPy's functions on three numbers."""
         st, s = self.state, self.settings
-        if np.any(rates == 0) or rates.sum() <= 0:
+        r = rates.tolist()
+        tot = 0.0
+        for v in r:
+            tot += v
+        if 0.0 in r or tot <= 0:
             st.probs = np.full(N_OPS, 1.0 / N_OPS)
         else:
-            p = np.clip(rates / rates.sum(), s["prob_min"], s["prob_max"])
-            st.probs = p / p.sum()
+            lo, hi = float(s["prob_min"]), float(s["prob_max"])
+            p = [min(max(v / tot, lo), hi) for v in r]
+            tot = 0.0
+            for v in p:
+                tot += v
+            st.probs = np.array([v / tot for v in p])
 
     def _reduce_population(self) -> None:
         st = self.state

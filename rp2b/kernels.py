@@ -747,3 +747,43 @@ def batch_spline_samples(X, start, goal, t, s, seg, loc, out):
             for j in range(ns):
                 out[p0 + q, j, 0] = Qs[q, 0, j]
                 out[p0 + q, j, 1] = Qs[q, 1, j]
+
+
+@njit(cache=True)
+def record_batch(cost, best_at, fes, best):
+    """The problem's best-so-far record of a batch's costs (:meth:`rp2b.problem.Problem._record`):
+    ``best_at[fes + k]`` = the running minimum of ``best`` and cost[0..k] with ``np.minimum``'s
+    semantics (a NaN propagates); returns the index of the batch's best cost (``np.argmin``'s: the
+    first NaN if any, else the first minimum) when it is below ``best``, else -1. One candidate is
+    recorded as the problem's one-candidate case does (``best if best <= v else v``)."""
+    P = cost.shape[0]
+    if P == 1:
+        v = cost[0]
+        best_at[fes] = best if best <= v else v
+        return 0 if v < best else -1
+    run = best
+    i = 0
+    m = cost[0]
+    for k in range(P):
+        v = cost[k]
+        if not np.isnan(run):
+            if np.isnan(v) or v < run:
+                run = v
+        best_at[fes + k] = run
+        if k > 0 and not np.isnan(m) and (np.isnan(v) or v < m):
+            i, m = k, v
+    return i if cost[i] < best else -1
+
+
+@njit(cache=True)
+def score_and_record(X, start, goal, t, s, seg, loc, circles, rects, geom, boxes, rx, ry, beta, inv_nobst,
+                     cost, best_at, fes, best):
+    """:func:`batch_spline_eval_bp` of the population X (P, nd, 2) into ``cost``, then
+    :func:`record_batch` of those P evaluations: what the map problem's evaluate does in Python,
+    in one compiled call."""
+    P = X.shape[0]
+    length = np.empty(P)
+    violation = np.empty(P)
+    batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, boxes, rx, ry, beta, inv_nobst,
+                         cost, length, violation)
+    return record_batch(cost, best_at, fes, best)

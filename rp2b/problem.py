@@ -29,6 +29,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import kernels as _kernels
 from .cost import DEFAULT_BETA, DEFAULT_SPLINE_POINTS, CostModel, PathScore
 from .maps import Map
 
@@ -82,6 +83,8 @@ class Problem:
         self.cost_model = cost_model
         self.charge_reward_queries = bool(charge_reward_queries)
         self._objective = objective
+        # map problems score and record a batch in one compiled call (kernels.score_and_record)
+        self._fused = cost_model is not None and objective == cost_model.cost
         self.fes = 0
         self.reward_queries = 0
         self.best_cost = np.inf
@@ -147,13 +150,32 @@ class Problem:
         X = X.reshape(X.shape[0], -1) if X.ndim == 3 else X
         if X.ndim != 2 or X.shape[1] != self.dim:
             raise ValueError(f"expected candidates of shape (P, {self.dim}), got {np.shape(X)}")
-        if self.remaining <= 0:
+        left = self.max_fes - self.fes
+        if left <= 0:
             raise BudgetExhausted
-        n = min(X.shape[0], self.remaining)
-        f = np.asarray(self._objective(X[:n]), dtype=float).reshape(n)
-        self._record(X[:n], f)
+        n = X.shape[0] if X.shape[0] <= left else left
+        if self._fused:
+            f = self._score_and_record(X[:n] if n < X.shape[0] else X, n)
+        else:
+            f = np.asarray(self._objective(X[:n]), dtype=float).reshape(n)
+            self._record(X[:n], f)
         if n < X.shape[0]:
             raise BudgetExhausted
+        return f
+
+    def _score_and_record(self, X: np.ndarray, n: int) -> np.ndarray:
+        """The map problem's evaluate of n rows: the cost model's scoring and :meth:`_record` in one
+        compiled call (:func:`rp2b.kernels.score_and_record`), with the same results."""
+        cm = self.cost_model
+        X3 = np.ascontiguousarray(X).reshape(n, -1, 2)
+        t, seg, loc = cm._grid(X3.shape[1] + 2)
+        f = np.empty(n)
+        i = _kernels.score_and_record(X3, cm.start, cm.goal, t, cm._s, seg, loc, cm._circles, cm._rects, *cm._bp,
+                                      cm.beta, cm.inv_nobst, f, self._best_at, self.fes, self.best_cost)
+        if i >= 0:
+            self.best_cost = float(f[i])
+            self.best_x = X[i].copy()
+        self.fes += n
         return f
 
     def evaluate_one(self, x) -> float:

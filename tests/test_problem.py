@@ -197,3 +197,55 @@ def test_unfinished_polyline_is_scored_with_a_segment_to_the_goal():
     expect = 0.5 + np.hypot(m.goal[0] - 0.5, m.goal[1])
     assert r.length == pytest.approx(expect)
     assert r.violation > 0  # the closing segment crosses the circle of M2
+
+
+def _unfused(m, max_fes):
+    """The map problem scored through the cost model and the Python record (the plain path)."""
+    p = Problem.for_map(m, max_fes)
+    p._fused = False
+    return p
+
+
+@pytest.mark.parametrize("map_id", ["M1", "M22", "M50"])
+def test_a_map_problem_scores_and_records_in_one_call_as_the_plain_path_does(map_id):
+    m = get_map(map_id)
+    rng = np.random.default_rng(7)
+    fused, plain = Problem.for_map(m, 200), _unfused(m, 200)
+    assert fused._fused and not plain._fused
+    b = m.bounds
+    batches = [rng.uniform([b.xmin, b.ymin] * m.nd, [b.xmax, b.ymax] * m.nd, size=(k, 2 * m.nd))
+               for k in (1, 7, 1, 30, 2, 1, 64, 3, 1, 90)]
+    batches.insert(3, np.tile(m.straight_line().reshape(1, -1), (2, 1)))   # ties: the first is kept
+    batches.insert(6, batches[4][::2])                                      # a non-contiguous batch
+    for X in batches:
+        outs = []
+        for p in (fused, plain):
+            try:
+                outs.append(("ok", p.evaluate(X).tolist()))
+            except BudgetExhausted:
+                outs.append(("exhausted", None))
+        assert outs[0] == outs[1]
+        assert fused.fes == plain.fes and fused.best_cost == plain.best_cost
+        assert np.array_equal(fused.best_x, plain.best_x)
+        assert np.array_equal(fused.best_so_far(), plain.best_so_far())
+    assert fused.fes == 200                                    # the last batch was cut at the budget
+    assert np.array_equal(fused.trace()[1], plain.trace()[1])
+
+
+def test_the_fused_record_keeps_numpys_semantics_nan_and_ties():
+    from rp2b.kernels import record_batch
+    nan, inf = float("nan"), float("inf")
+    cases = [([1.0, nan, 0.5], 2.0), ([nan, 1.0], 2.0), ([1.0, 0.5], nan), ([3.0, 1.0, 1.0], 2.0),
+             ([0.5, 0.5], 0.5), ([2.0], 1.0), ([0.5], 1.0), ([nan], 1.0), ([1.0], nan), ([4.0, 3.0, 5.0], inf)]
+    for costs, best in cases:
+        f = np.array(costs)
+        at = np.full(len(f) + 2, -1.0)
+        i = record_batch(f, at, 2, best)
+        if len(f) == 1:       # the problem's one-candidate case
+            want_at, want = [best if best <= f[0] else f[0]], (0 if f[0] < best else -1)
+        else:
+            want_at = np.minimum.accumulate(np.concatenate([[best], f]))[1:]
+            j = int(np.argmin(f))
+            want = j if f[j] < best else -1
+        assert np.array_equal(at[2:], want_at, equal_nan=True) and i == want, (costs, best)
+        assert (at[:2] == -1.0).all()
