@@ -18,7 +18,7 @@ import traceback
 from typing import Any
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from .cost import DEFAULT_BETA, DEFAULT_SPLINE_POINTS
 from .maps import Map, get_map
@@ -44,6 +44,21 @@ def software_versions() -> dict[str, str]:
         if m is not None:
             v[mod] = str(getattr(m, "__version__", "unknown"))
     return v
+
+
+_controller: ThreadpoolController | None = None
+_modules_seen = -1
+
+
+def _one_blas_thread():
+    """``threadpool_limits(limits=1)`` as a context manager, from a controller of the process's
+    thread-pool libraries made once (and again whenever modules were imported since, which may
+    have loaded one): making it scans every loaded shared library, several milliseconds a run."""
+    global _controller, _modules_seen
+    if _controller is None or len(sys.modules) != _modules_seen:
+        _controller = ThreadpoolController()
+        _modules_seen = len(sys.modules)
+    return _controller.limit(limits=1)
 
 
 def run(planner: str, map_: str | Map, seed: int, *, budget_scale: float = 1.0,
@@ -77,7 +92,7 @@ def run(planner: str, map_: str | Map, seed: int, *, budget_scale: float = 1.0,
         # One BLAS thread: scipy's SLSQP (the MODE core's local search) calls
         # BLAS/LAPACK, whose results with several threads differ in the last
         # bits, so a seeded run would depend on the machine's cores.
-        with threadpool_limits(limits=1):
+        with _one_blas_thread():
             plan = algo.solve(problem, rng)
     except BudgetExhausted:
         pass

@@ -26,3 +26,45 @@ def test_seeded_run_is_the_same_with_one_or_two_blas_threads():
     one, two = _run_with_threads(1), _run_with_threads(2)
     assert int(one.split()[1]) > 0          # the run reached the local search (SLSQP)
     assert one == two
+
+
+def test_during_a_run_blas_has_one_thread_and_afterwards_its_own_again():
+    from threadpoolctl import threadpool_info
+
+    from rp2b import registry, runner
+    from rp2b.planner import AskTellPlanner
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    seen = []
+
+    class ThreadProbe(AskTellPlanner):
+        name = "ThreadProbe"
+        family = "test"
+        reference = "records the BLAS threads while it runs (test double)"
+        kind = "waypoint"
+        defaults = {}
+
+        def setup(self, problem, rng):
+            self.problem, self.rng = problem, rng
+
+        def ask(self):
+            seen.append(blas_threads())
+            p = self.problem
+            return self.rng.uniform(p.lb, p.ub, size=(4, p.dim))
+
+        def tell(self, X, f):
+            pass
+
+    registry.register(ThreadProbe)
+    try:
+        before = blas_threads()
+        runner.run("ThreadProbe", "M1", 0, budget_scale=0.01)
+        controller = runner._controller
+        runner.run("ThreadProbe", "M1", 1, budget_scale=0.01)
+        assert runner._controller is controller          # the libraries are scanned once, not per run
+        assert blas_threads() == before                  # restored after each run
+    finally:
+        registry.REGISTRY.pop("ThreadProbe", None)
+    assert seen and all(s == {1} for s in seen)
