@@ -35,6 +35,7 @@ from planners import mode_kernels as _k
 from rp2b.planner import Planner
 from rp2b.problem import BudgetExhausted, Problem
 from rp2b.registry import register
+from rp2b.rng_handle import rng_handle
 
 __all__ = ["MODE", "ModeState"]
 
@@ -152,7 +153,7 @@ class MODE(Planner):
     def _sample_parameters(self, N: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         st, s = self.state, self.settings
         # r ~ U{0..H-1}; CR ~ Normal(MCR[r], sigma) clipped to [0, 1] (0 where MCR[r] == -1)
-        CR, muF, arg = _k.draw_parameters(rng, N, st.MF, st.MCR, float(s["cr_sigma"]))
+        CR, muF, arg = _k.draw_parameters(self._rng_handle(rng), N, st.MF, st.MCR, float(s["cr_sigma"]))
         gamma = s["f_gamma"]
         # F = muF + gamma * tan(pi * (U(0,1) - 0.5)), rows with F <= 0 redrawn (in row order)
         F = np.empty(N)
@@ -161,6 +162,14 @@ class MODE(Planner):
             bad = _k.cauchy_fill(F, muF, gamma, np.tan(_k.cauchy_arg(rng.random(bad.size))), bad)
         CR.sort()
         return np.minimum(F, 1.0), CR
+
+    def _rng_handle(self, rng: np.random.Generator) -> np.ndarray:
+        """``rng`` for the compiled draws (:mod:`rp2b.rng_handle`), made once per Generator; the
+        planner holds the Generator with it, which keeps the addresses valid."""
+        h = self.__dict__.get("_handle")
+        if h is None or h[0] is not rng:
+            h = self._handle = (rng, rng_handle(rng))
+        return h[1]
 
     def _operator_probabilities(self) -> np.ndarray:
         return self.state.probs
@@ -174,7 +183,7 @@ class MODE(Planner):
         F, CR = self._sample_parameters(N, rng)
         probs = np.asarray(self._operator_probabilities(), dtype=float)
         op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u = _k.draw_generation(
-            rng, N, probs, max(int(round(s["phi12_rate"] * N)), 1),
+            self._rng_handle(rng), N, probs, max(int(round(s["phi12_rate"] * N)), 1),
             max(int(round(s["phi3_rate"] * N)), 2), len(st.archive), self.nb)
         self._last_op_counts = np.bincount(op, minlength=N_OPS)
         with np.errstate(divide="ignore"):

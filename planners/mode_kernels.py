@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from rp2b.rng_handle import generator_of, rng_handle
+
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
            "diversity", "centroid_diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take",
            "draw_parameters", "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up"]
@@ -420,7 +422,8 @@ def warm_up() -> None:
     take(X, v, i, i)
     clip_box(v, v, v)
     fd_rows(v, v, 1e-8)
-    g = np.random.default_rng(0)
+    gen = np.random.default_rng(0)      # kept alive while its handle is used
+    g = rng_handle(gen)
     draw_parameters(g, 2, v, v, 0.1)
     draw_generation(g, 4, np.full(3, 1.0 / 3.0), 1, 2, 0, 1)   # N >= 3: r1, r3 need 3 distinct rows
     _warm[0] = True
@@ -463,14 +466,16 @@ def take(X, f, ids, rows):
 
 
 @njit(cache=True)
-def draw_parameters(rng, N, MF, MCR, cr_sigma):
+def draw_parameters(handle, N, MF, MCR, cr_sigma):
     """The first draws of a generation: memory slots, CR and the Cauchy uniforms of F.
 
-    Same numbers and order as ``r = rng.integers(H, size=N)``,
-    ``rng.normal(MCR[r], cr_sigma)``, ``rng.random(N)``. Returns CR (clipped,
-    see :func:`clip_cr`), mu_F = MF[r] and pi * (u - 0.5), the argument of
-    the tangent (left to numpy).
+    ``handle``: the run's Generator as :func:`rp2b.rng_handle.rng_handle` (the same draws as
+    with the object, without its cost per call). Same numbers and order as
+    ``r = rng.integers(H, size=N)``, ``rng.normal(MCR[r], cr_sigma)``, ``rng.random(N)``.
+    Returns CR (clipped, see :func:`clip_cr`), mu_F = MF[r] and pi * (u - 0.5), the argument
+    of the tangent (left to numpy).
     """
+    rng = generator_of(handle)
     r = rng.integers(0, MF.size, size=N)
     mcr = np.empty(N)
     muF = np.empty(N)
@@ -499,14 +504,16 @@ def draw_distinct(rng, N, high, a1, a2, n_avoid):
 
 
 @njit(cache=True)
-def draw_generation(rng, N, probs, n_phi12, n_phi3, n_archive, nb):
-    """The remaining draws of a generation, in this order: the operator of every
+def draw_generation(handle, N, probs, n_phi12, n_phi3, n_archive, nb):
+    """The remaining draws of a generation (``handle`` as in :func:`draw_parameters`), in this
+    order: the operator of every
     individual (``rng.choice(len(probs), size=N, p=probs)``), the phi indices of
     operators 1-2 (best ``n_phi12``) and 3 (best ``n_phi3``), r1, r3 and r2 (r2
     from population + archive), and the crossover draws (binomial-or-exponential
     uniforms, binomial mask uniforms (N, nb), j_rand, exponential start, and the
     uniforms of the exponential length).
     """
+    rng = generator_of(handle)
     cdf = np.cumsum(probs)
     cdf = cdf / cdf[-1]
     op = np.searchsorted(cdf, rng.random(N), side="right")

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from planners import mode_kernels as _k
+from rp2b.rng_handle import rng_handle
 
 
 def _distinct_numpy(rng, N, high, a1=None, a2=None):
@@ -64,8 +65,9 @@ def test_draw_kernels_match_numpy_calls(block):
         seed = int(meta.integers(1 << 62))
         a, b = np.random.default_rng(seed), np.random.default_rng(seed)
         first, rest = _numpy_sequence(a, N, MF, MCR, 0.1, probs, n12, n3, n_arch, nb)
-        got_first = _k.draw_parameters(b, N, MF, MCR, 0.1)
-        got_rest = _k.draw_generation(b, N, probs, n12, n3, n_arch, nb)
+        hb = rng_handle(b)
+        got_first = _k.draw_parameters(hb, N, MF, MCR, 0.1)
+        got_rest = _k.draw_generation(hb, N, probs, n12, n3, n_arch, nb)
         for want, got in zip(first + rest, got_first + got_rest):
             assert want.shape == got.shape
             assert np.array_equal(want, got), (trial, N, H, nb)
