@@ -34,9 +34,11 @@ import math
 import numba
 import numpy as np
 
+from rp2b.rng_handle import choice_without_replacement, generator_of, rng_handle
+
 from .rollout import dense_skip, greedy_rollout_net, relu
 
-__all__ = ["CellDQN", "train_kernel", "forward_cells"]
+__all__ = ["CellDQN", "train_kernel", "train_batch", "forward_cells"]
 
 BETA1, BETA2, EPS = 0.9, 0.999, 1e-8
 BLOCK = 32     # batch entries per block of the backward pass
@@ -339,6 +341,17 @@ def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, 
     return loss
 
 
+@numba.njit(cache=True)
+def train_batch(handle, size, batch, P, T, M, V, S, A, R, S2, D, G, experienced, untried_target, q0s, gamma, scale,
+                lr, step, sync, dirty, dirty_rows, n_dirty):  # pragma: no cover - compiled
+    """:func:`train_step` on a batch of ``min(batch, size)`` replay entries drawn without
+    replacement by the run's Generator (``handle``: :func:`rp2b.rng_handle.rng_handle`), as
+    ``rng.choice(size, size=min(batch, size), replace=False)`` draws them."""
+    idx = choice_without_replacement(generator_of(handle), size, min(batch, size))
+    return train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, q0s, gamma, scale, lr, step,
+                      sync, dirty, dirty_rows, n_dirty)
+
+
 @numba.njit(cache=True, inline="always")
 def _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G):  # pragma: no cover - compiled
     """Slot ``w`` of the replay memory := the chain row pool[u] (cell ``row``, action ``a``)."""
@@ -468,14 +481,16 @@ class CellDQN:
         if not hasattr(self, "_tuples"):      # the arrays are updated in place: one tuple each
             self._tuples = (tuple(self.P), tuple(self.T), tuple(self.M), tuple(self.V))
         P, T, M, V = self._tuples
+        h = self.__dict__.get("_handle")
+        if h is None or h[0] is not rng:        # the Generator is held with its handle
+            h = self._handle = (rng, rng_handle(rng))
         for _ in range(int(n_steps)):
-            idx = rng.choice(self.size, size=min(self.batch, self.size), replace=False)
             self.train_steps += 1
             sync = self.train_steps % self.n_freq == 0
-            self.last_loss = float(train_step(P, T, M, V, idx, self.S, self.A, self.R, self.S2, self.D, self.G,
-                                              self._known, self.untried_target, self.q0s, self.gamma,
-                                              self.value_scale, self.lr, self.train_steps, sync, self._dirty,
-                                              self._dirty_rows, self._n_dirty))
+            self.last_loss = float(train_batch(h[1], self.size, self.batch, P, T, M, V, self.S, self.A, self.R,
+                                               self.S2, self.D, self.G, self._known, self.untried_target, self.q0s,
+                                               self.gamma, self.value_scale, self.lr, self.train_steps, sync,
+                                               self._dirty, self._dirty_rows, self._n_dirty))
             if sync:
                 self.syncs += 1
 

@@ -58,6 +58,7 @@ class ModeState:
         self.MCR: np.ndarray
         self.k = 0                    # current memory slot
         self.probs = np.full(N_OPS, 1.0 / N_OPS)
+        self.op_successes = np.zeros(N_OPS, np.int64)   # successful trials per operator, so far
         self.p_ls = 0.1
         self.next_id = 0
 
@@ -186,23 +187,18 @@ class MODE(Planner):
             self._rng_handle(rng), N, probs, max(int(round(s["phi12_rate"] * N)), 1),
             max(int(round(s["phi3_rate"] * N)), 2), len(st.archive), self.nb)
         self._last_op_counts = np.bincount(op, minlength=N_OPS)
-        with np.errstate(divide="ignore"):
-            log_u, log_cr = np.log(u), np.log(CR)
+        log_u, log_cr = np.log(u), np.log(CR)        # log 0 = -inf (solve() ignores division by zero)
         U = _k.make_trials(X, st.archive, F, CR, op, phi12, phi3, r1, r2, r3, problem.lb, problem.ub,
                            brand, float(s["binomial_rate"]), mrand, jrand, start, log_u, log_cr,
                            self.bs)
         fU = problem.evaluate(U)
         cap = int(round(self.settings["archive_rate"] * N))
-        succ = np.zeros(N_OPS, np.int64)
         rates, _, st.archive, st.next_id = _k.select_and_update(
             X, f, st.ids, U, fU, F, CR, op, st.MF, st.MCR, st.k, st.archive, cap, st.next_id,
-            succ, N_OPS, bool(s["update_op_probs"]))
+            st.op_successes, N_OPS, bool(s["update_op_probs"]))     # adds this generation's successes
         if s["update_op_probs"]:
             self._update_probs(rates)
         st.k = (st.k + 1) % st.MF.size
-        ops = self.info["op_successes"]
-        for k in range(N_OPS):
-            ops[k] += int(succ[k])
         self._reduce_population()
 
     def _update_probs(self, rates: np.ndarray) -> None:
@@ -314,16 +310,20 @@ class MODE(Planner):
         """Called once when the run ends (also when the budget ran out)."""
 
     def solve(self, problem: Problem, rng: np.random.Generator) -> None:
-        try:
-            self._setup(problem, rng)
-            while True:
-                self._generation()
-                self._maybe_local_search()
-                self._after_generation()
-                self.iterations += 1
-        finally:
-            st = getattr(self, "state", None)
-            if st is not None and hasattr(st, "f"):
-                self.info["final_population"] = int(len(st.X))
-                self.info["op_probs"] = [float(p) for p in st.probs]
-            self._finish()
+        # division by zero ignored for the run (log 0 of the crossover draws), once, not per generation
+        with np.errstate(divide="ignore"):
+            try:
+                self._setup(problem, rng)
+                while True:
+                    self._generation()
+                    self._maybe_local_search()
+                    self._after_generation()
+                    self.iterations += 1
+            finally:
+                st = getattr(self, "state", None)
+                if st is not None:
+                    self.info["op_successes"] = [int(v) for v in st.op_successes]
+                if st is not None and hasattr(st, "f"):
+                    self.info["final_population"] = int(len(st.X))
+                    self.info["op_probs"] = [float(p) for p in st.probs]
+                self._finish()

@@ -21,11 +21,13 @@ from __future__ import annotations
 
 import ctypes
 
+import numba
 import numpy as np
 from numba.core import cgutils, types
 from numba.core.extending import intrinsic
+from numba.np.random.generator_core import next_uint32
 
-__all__ = ["rng_handle", "generator_of", "HANDLE_FIELDS"]
+__all__ = ["rng_handle", "generator_of", "HANDLE_FIELDS", "choice_without_replacement"]
 
 #: The handle's entries, in order: the members of numba's bit generator model.
 HANDLE_FIELDS = ("state_address", "state", "next_uint64", "next_uint32", "next_double", "bit_generator")
@@ -69,3 +71,54 @@ def generator_of(typingctx, handle):
         gen.parent = cgutils.get_null_value(gen.parent.type)
         return gen._getvalue()
     return sig, codegen
+
+
+@numba.njit(cache=True)
+def _bounded(bitgen, high):  # pragma: no cover - compiled
+    """Uniform in [0, high] for 0 <= high < 2**32, as NumPy's ``random_bounded_uint64`` draws it for
+    ``choice`` and ``shuffle`` (Lemire's multiply-and-reject on 32-bit draws)."""
+    if high == 0:
+        return np.int64(0)
+    if high == 0xFFFFFFFF:
+        return np.int64(next_uint32(bitgen))
+    excl = np.uint64(high) + np.uint64(1)
+    m = np.uint64(next_uint32(bitgen)) * excl
+    low = m & np.uint64(0xFFFFFFFF)
+    if low < excl:
+        threshold = (np.uint64(0xFFFFFFFF) - np.uint64(high)) % excl
+        while low < threshold:
+            m = np.uint64(next_uint32(bitgen)) * excl
+            low = m & np.uint64(0xFFFFFFFF)
+    return np.int64(m >> np.uint64(32))
+
+
+@numba.njit(cache=True)
+def choice_without_replacement(rng, pop, size):  # pragma: no cover - compiled
+    """``rng.choice(pop, size=size, replace=False)`` of a NumPy Generator, in compiled code: the
+    same draws in the same order, so the same indices and the same state after (NumPy's two
+    paths: a partial shuffle of ``arange(pop)`` for a large ``pop`` and a large share, otherwise
+    Floyd's algorithm and a shuffle of the picks). ``pop`` below 2**32."""
+    bg = rng.bit_generator
+    if pop > 10000 and size > pop // 50:
+        a = np.arange(pop)
+        for i in range(pop - 1, max(pop - size, 1) - 1, -1):
+            j = _bounded(bg, i)
+            t = a[j]
+            a[j] = a[i]
+            a[i] = t
+        return a[pop - size:].copy()
+    idx = np.empty(size, np.int64)
+    seen = set()
+    seen.add(np.int64(-1))
+    for j in range(pop - size, pop):
+        v = _bounded(bg, j)
+        if v in seen:
+            v = np.int64(j)
+        seen.add(v)
+        idx[j - pop + size] = v
+    for i in range(size - 1, 0, -1):
+        j = _bounded(bg, i)
+        t = idx[j]
+        idx[j] = idx[i]
+        idx[i] = t
+    return idx

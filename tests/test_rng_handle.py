@@ -6,7 +6,7 @@ import numba
 import numpy as np
 import pytest
 
-from rp2b.rng_handle import HANDLE_FIELDS, generator_of, rng_handle
+from rp2b.rng_handle import HANDLE_FIELDS, choice_without_replacement, generator_of, rng_handle
 
 
 @numba.njit(cache=True)
@@ -72,3 +72,23 @@ def test_the_mode_core_keeps_its_generator_with_its_handle():
     assert m._handle[0] is a
     hb = m._rng_handle(b)             # a new Generator: a new handle, held with it
     assert m._handle[0] is b and np.array_equal(hb, rng_handle(b))
+
+
+@numba.njit(cache=True)
+def _choice_by_handle(handle, pop, size):
+    return choice_without_replacement(generator_of(handle), pop, size)
+
+
+def test_choice_without_replacement_is_numpys():
+    """Both of NumPy's paths (Floyd's algorithm; the partial shuffle for more than 10,000 and a
+    large share), sizes from 0 to the whole population: the same indices, the same state after."""
+    cases = [(1, 0), (1, 1), (2, 2), (1000, 32), (1000, 1000), (17, 5), (10000, 10000), (10001, 201),
+             (10001, 200), (25000, 600), (25000, 25000), (4_000_000_000, 3)]
+    meta = np.random.default_rng(0)
+    cases += [(int(p), int(meta.integers(0, min(p, 70) + 1))) for p in meta.integers(1, 3000, 150)]
+    for seed, (pop, size) in enumerate(cases):
+        a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+        want = a.choice(pop, size=size, replace=False)
+        got = _choice_by_handle(rng_handle(b), pop, size)
+        assert got.dtype == np.int64 and np.array_equal(want, got), (pop, size)
+        assert _same(a.bit_generator.state, b.bit_generator.state), (pop, size)
