@@ -36,8 +36,8 @@ from .gridworld import cell_index as _cell
 #: columns of a packed chain transition row: sx, sy, a, s2x, s2y, done, r, G (return to the goal)
 N_COLS = 8
 
-__all__ = ["ChainCache", "chain_returns", "polyline_lengths", "RewardTable", "gather_rows", "q_updates_pool", "path_chains", "pack_chains",
-           "action_index"]
+__all__ = ["ChainCache", "update_chains", "unstored_ids", "chain_returns", "polyline_lengths", "RewardTable",
+           "gather_rows", "q_updates_pool", "path_chains", "pack_chains", "action_index"]
 
 
 @numba.njit(cache=True)
@@ -261,6 +261,67 @@ def new_chains(X, f, start, goal, t, s, seg, loc, origin, res, nx, ny, goal_cell
 
 
 @numba.njit(cache=True)
+def update_chains(X, f, ids, known, free, count, start, goal, t, s, seg, loc, origin, res, nx, ny, goal_cell,
+                  circles, rects, four, free_only, act, backward, blocked, clear, R, tabulate):  # pragma: no cover
+    """The individuals of the population (X flat (N, 2 nd) or (N, nd, 2), costs f, ids) not in the
+    cache yet (``known``), through :func:`new_chains`; their flags set (known, free, count 0).
+    Returns their ids and new_chains' sel, T, offsets, reached, miss (empty when none is new)."""
+    N = ids.size
+    n = 0
+    for i in range(N):
+        if not known[ids[i]]:
+            n += 1
+    nd = X.shape[1] // 2 if X.ndim == 2 else X.shape[1]
+    Xn = np.empty((n, nd, 2))
+    fn = np.empty(n)
+    nid = np.empty(n, np.int64)
+    k = 0
+    flat = X.reshape(N, 2 * nd)
+    for i in range(N):
+        if not known[ids[i]]:
+            for j in range(2 * nd):
+                Xn[k, j // 2, j % 2] = flat[i, j]
+            fn[k] = f[i]
+            nid[k] = ids[i]
+            k += 1
+    if n == 0:
+        return (nid, np.empty(0, np.int64), np.empty((0, N_COLS)), np.zeros(1, np.int64), np.zeros(0, np.bool_),
+                np.empty((0, 3), np.int64))
+    ok, sel, T, offsets, reached, miss = new_chains(Xn, fn, start, goal, t, s, seg, loc, origin, res, nx, ny,
+                                                    goal_cell, circles, rects, four, free_only, act, backward,
+                                                    blocked, clear, R, tabulate)
+    for k in range(n):
+        free[nid[k]] = ok[k]
+        known[nid[k]] = True
+        count[nid[k]] = 0
+    return nid, sel, T, offsets, reached, miss
+
+
+@numba.njit(cache=True)
+def unstored_ids(ids, stored, stored_at, written, capacity, held):  # pragma: no cover - compiled
+    """The ids whose chains go into the replay memory now, in population order: those never
+    stored, and (``held``) those stored more than ``capacity`` writes before ``written``; each
+    marked stored at ``written``. (The test is made for every id before any is marked.)"""
+    go = np.empty(ids.size, np.bool_)
+    n = 0
+    for i in range(ids.size):
+        k = ids[i]
+        go[i] = (not stored[k]) or (held and written - stored_at[k] > capacity)
+        if go[i]:
+            n += 1
+    new = np.empty(n, np.int64)
+    j = 0
+    for i in range(ids.size):
+        if go[i]:
+            new[j] = ids[i]
+            j += 1
+    for k in new:
+        stored[k] = True
+        stored_at[k] = written
+    return new
+
+
+@numba.njit(cache=True)
 def store_chains(T, offsets, reached, gamma, backward, pool, at, sid, start, count):  # pragma: no cover
     """The second half of :meth:`ChainCache.update`: the returns of the packed rows T
     (:func:`chain_returns`), the rows copied into ``pool`` from row ``at`` on, and the start and
@@ -388,24 +449,18 @@ class ChainCache:
         the spline points are the ones its evaluation scored, and their length is summed in the
         cost kernel's order, so the test is exact (up to a violation so small that beta V does not
         change 1 + beta V in double precision, below about 1e-18). Two compiled calls
-        (:func:`new_chains`, :func:`store_chains`) around the reward queries of pairs not yet in
+        (:func:`update_chains`, :func:`store_chains`) around the reward queries of pairs not yet in
         the table."""
         ids = np.asarray(ids, np.int64)
-        self._grow_ids(int(ids.max()))
-        new = np.flatnonzero(~self.known[ids])
-        if not new.size:
-            return
-        nid = ids[new]
+        if int(ids.max()) >= len(self.known):
+            self._grow_ids(int(ids.max()))
         cm, w, rw = self.cost_model, self.world, self.rewards
-        Xn = as_population(X[new])
-        t, seg, loc = cm._grid(Xn.shape[1] + 2)
-        ok, sel, packed, offsets, reached, miss = new_chains(
-            Xn, np.asarray(f, float)[new], cm.start, cm.goal, t, cm._s, seg, loc, w.origin, w.res, w.nx, w.ny,
-            w.goal, self._circles, self._rects, self.four, self.free_only, self.act, self.backward,
-            blocked if blocked is not None else self._no_mask, blocked is not None, rw.R, rw.tabulate)
-        self.free[nid] = ok
-        self.known[nid] = True
-        self.count[nid] = 0
+        t, seg, loc = cm._grid(X.shape[1] // 2 + 2 if X.ndim == 2 else X.shape[1] + 2)
+        nid, sel, packed, offsets, reached, miss = update_chains(
+            np.ascontiguousarray(X, dtype=np.float64), np.asarray(f, float), ids, self.known, self.free, self.count,
+            cm.start, cm.goal, t, cm._s, seg, loc, w.origin, w.res, w.nx, w.ny, w.goal, self._circles, self._rects,
+            self.four, self.free_only, self.act, self.backward, blocked if blocked is not None else self._no_mask,
+            blocked is not None, rw.R, rw.tabulate)
         if not sel.size:
             return
         rw.complete(packed, miss)

@@ -25,7 +25,7 @@ import numpy as np
 from rp2b.problem import Problem
 from rp2b.registry import register, register_variant
 
-from ._cell_chains import ChainCache, RewardTable, polyline_lengths
+from ._cell_chains import ChainCache, RewardTable, polyline_lengths, unstored_ids
 from .mode import MODE
 from .gridworld import GridWorld, gather_cached, scatter_rows, valid_transitions
 from .qtable import QTable
@@ -414,14 +414,11 @@ class DQSMODE(QSMODE):
             at[:len(self._stored_at)] = self._stored_at
             self._stored_at = at
         ag = self.agent
-        if self.settings["dqn_chain_store"] == "held":
-            # a chain is stored again once the memory may have overwritten its first entry (it was
-            # stored more than `capacity` writes ago), so the population's chains stay held
-            new = ids[~self._stored[ids] | (ag.written - self._stored_at[ids] > ag.capacity)]
-        else:
-            new = ids[~self._stored[ids]]
-        self._stored[new] = True
-        self._stored_at[new] = getattr(ag, "written", 0)
+        # a chain is stored again ("held") once the memory may have overwritten its first entry (it
+        # was stored more than `capacity` writes ago), so the population's chains stay held
+        new = unstored_ids(ids, self._stored, self._stored_at, int(getattr(ag, "written", 0)),
+                           int(getattr(ag, "capacity", 0)),
+                           self.settings["dqn_chain_store"] == "held")
         c = self.chains
         if hasattr(self.agent, "remember_chains"):      # the cell network: straight from the chain pool
             n = self.agent.remember_chains(c.pool, c.start[new], c.count[new], returns)
