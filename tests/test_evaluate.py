@@ -437,7 +437,8 @@ def test_the_phase_breakdown_splits_a_run_into_its_methods_own_python_time(capsy
     plain = Problem.evaluate
     r = python_phases("DE", ["M1", "M2"])
     assert Problem.evaluate is plain
-    assert {"Problem.evaluate", "Problem._record", "DE.ask", "DE.tell"} <= set(r["own"])
+    # a map problem scores and records a batch in one compiled call (Problem._score_and_record)
+    assert {"Problem.evaluate", "Problem._score_and_record", "DE.ask", "DE.tell"} <= set(r["own"])
     assert r["calls"]["Problem.evaluate"] >= r["calls"]["DE.tell"] >= r["iterations"] > 0
     assert all(v >= 0 for v in r["own"].values()) and r["kernels"] > 0
     # the own times and the kernels' are the runs' time (less the runner's work outside the methods)

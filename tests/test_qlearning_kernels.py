@@ -89,4 +89,5 @@ def test_mode2_cache_gives_the_uncached_transitions():
         tr2 = fresh._mode2_transitions()
         for x, y in zip(tr1, tr2):
             assert np.array_equal(x, y)
-        cached._generation()                        # replace some individuals (new ids)
+        with np.errstate(divide="ignore"):          # as solve() runs generations
+            cached._generation()                    # replace some individuals (new ids)
