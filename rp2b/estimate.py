@@ -338,15 +338,24 @@ def load_experiment(config: str):
         return None, f"error: {cfg_path}: {e}"
 
 
-def _measure_main(args) -> int:
-    import platform
-    import time
+def _experiment_of(args, missing: str):
+    """The experiment of ``args.config``, or None with the error printed (``missing`` when no config
+    was given)."""
     if not args.config:
-        print("error: --measure-times needs the experiment config whose planners and maps to time")
-        return 2
+        print(f"error: {missing}")
+        return None
     exp, err = load_experiment(args.config)
     if err:
         print(err)
+        return None
+    return exp
+
+
+def _measure_main(args) -> int:
+    import platform
+    import time
+    exp = _experiment_of(args, "--measure-times needs the experiment config whose planners and maps to time")
+    if exp is None:
         return 2
     planners = sorted({j.planner for j in exp.jobs})
     maps = list(dict.fromkeys(m for j in exp.jobs for m in j.maps))
@@ -399,12 +408,8 @@ def main(args) -> int:
         write_times(t, args.write_times, src)
         print(f"{args.write_times}: {len(t)} planner-map times from {int(t['runs'].sum())} runs")
         return 0
-    if not args.config:
-        print("error: give an experiment config (config/NAME.yaml)")
-        return 2
-    exp, err = load_experiment(args.config)
-    if err:
-        print(err)
+    exp = _experiment_of(args, "give an experiment config (config/NAME.yaml)")
+    if exp is None:
         return 2
     tpath = Path(args.times) if args.times else RUN_TIMES
     if not tpath.exists():

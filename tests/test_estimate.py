@@ -130,6 +130,17 @@ def test_measuring_times_needs_an_experiment(tmp_path):
     assert not (tmp_path / "t.csv").exists()
 
 
+def test_the_estimate_names_a_missing_or_unknown_config(tmp_path):
+    none = subprocess.run([sys.executable, "-m", "rp2b", "estimate"], capture_output=True, text=True)
+    assert none.returncode == 2 and "give an experiment config" in none.stdout
+    gone = tmp_path / "nope.yaml"
+    for extra in ([], ["--measure-times", str(tmp_path / "t.csv")]):
+        r = subprocess.run([sys.executable, "-m", "rp2b", "estimate", str(gone), *extra],
+                           capture_output=True, text=True)
+        assert r.returncode == 2 and f"error: {gone}: no such experiment config" in r.stdout
+    assert not (tmp_path / "t.csv").exists()
+
+
 def test_the_speed_sample_is_the_heaviest_planners_on_their_fastest_median_and_slowest_maps():
     from rp2b.estimate import sample_for_speed
     maps = ["M1", "M2", "M3", "M4", "M5"]
