@@ -16,7 +16,10 @@ Runs another job already made (``--same-as JOB.json``, the pipeline's
 :attr:`rp2b.pipeline.Job.same_as`): a run whose record that job's output holds
 for the same planner, map, seed, settings, budget and cost options is not
 redone; its record is taken, relabelled with this job's study and variant.
-Any run the output lacks (or holds as failed) runs as usual.
+Any run the output lacks (or holds as failed) runs as usual. A warm-start
+pair's cold run counts as the run without its ``save_model_path`` (saving the
+model changes nothing in the run): its record is taken with this job's
+settings and their digest, so that it is the record this job's run writes.
 
 Warm start (``--warm-start``): for each run index, a cold run saves its
 learned model to ``RUN_DIR/<map>/model_run<i>`` (``save_model_path``), then a warm
@@ -177,13 +180,18 @@ def _same_runs(path: str | Path, planner: str, settings: dict, budget_scale: flo
 
     from .aggregate import read_job_output
     from .registry import get_planner
+    from .result import settings_digest
     from .runner import run
     effective = get_planner(planner)(**settings).settings
     effective = json.loads(json.dumps(effective))      # as a record holds them (JSON types)
     defaults = signature(run).parameters                # the runner's cost options, this job's over them
     out = {}
     for rec in read_job_output(path):
-        if rec.get("planner") != planner or rec.get("status") != "ok" or rec.get("settings") != effective:
+        held_settings = rec.get("settings")
+        # a warm-start pair's cold run saved its model (save_model_path), which changes nothing in it
+        if isinstance(held_settings, dict) and held_settings.get("save_model_path") and "save_model_path" in effective:
+            held_settings = {**held_settings, "save_model_path": effective["save_model_path"]}
+        if rec.get("planner") != planner or rec.get("status") != "ok" or held_settings != effective:
             continue
         if rec.get("budget_scale") != budget_scale:
             continue
@@ -191,6 +199,10 @@ def _same_runs(path: str | Path, planner: str, settings: dict, budget_scale: flo
         if not set(cost_options) <= set(held) or \
                 any(held[k] != cost_options.get(k, defaults[k].default) for k in held if k in defaults):
             continue
+        # the record as this job's run writes it: its settings, and their digest (as the runner makes it)
+        rec = {**rec, "settings": effective,
+               "settings_digest": settings_digest({"planner": effective, "cost": held,
+                                                   "budget_scale": rec.get("budget_scale")})}
         out[(rec["map"], int(rec["seed"]))] = rec
     return out
 

@@ -10,8 +10,10 @@ plus a process start-up per job. A configuration of a planner (the rl study's, t
 study's settings) counts at its planner's time; a warm-start pair at twice it. A (planner, map)
 the table lacks counts at the median time of the planners it has on that map, and is reported.
 
-A job whose runs are a main-study job's (:attr:`rp2b.pipeline.Job.same_as`, the sensitivity
-cell at DQSMODE's defaults) takes their records and counts its start-up only.
+A job whose runs are another job's (:attr:`rp2b.pipeline.Job.same_as`: the sensitivity cell at
+DQSMODE's defaults, all of whose runs are the main study's; the main study's runs of QSMODE and
+DQSMODE that are the warm-start pairs' cold runs) takes their records and counts only the runs
+it does not take (and its start-up).
 
 Runs already recorded under the experiment's results (``results/<name>/runs/``) count as done, so
 a resumed experiment says what is left.
@@ -42,7 +44,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .pipeline import VARIANT_STUDIES, Experiment, Job
+from .pipeline import VARIANT_STUDIES, Experiment, Job, _run_range
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
            "runs_done", "measure_startup", "measure_times", "load_experiment", "sample_for_speed", "host_speed"]
@@ -199,7 +201,7 @@ class Estimate:
         if self.runs_archived:
             done += f" ({self.runs_archived} of them from the reference archive)"
         if self.runs_same:
-            done += f"; {self.runs_same} runs are the main study's, taken from its jobs (not run again)"
+            done += f"; {self.runs_same} runs are other jobs' runs, taken from their outputs (not run again)"
         lines = [f"{self.jobs} jobs, {self.runs} runs{done}",
                  f"estimated work {self.cpu_s / 3600:.1f} CPU h ({studies + '; ' if studies else ''}"
                  f"start-up {self.startup_s / 3600:.2f}): "
@@ -279,6 +281,16 @@ def runs_done(job: Job, run_dir: Path) -> int:
     return n
 
 
+def _runs_taken(exp: Experiment, job: Job) -> int:
+    """How many of ``job``'s runs it takes from the output of :attr:`Job.same_as` (the runs of the
+    maps and run indices both jobs have; of a warm-start job, its cold runs)."""
+    if not job.same_as:
+        return 0
+    src = exp.job(job.same_as)
+    runs = set(_run_range(job.runs)) & set(_run_range(src.runs))
+    return len(set(job.maps) & set(src.maps)) * len(runs)
+
+
 def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None = None,
              startup_s: float = STARTUP_S) -> Estimate:
     from .registry import REGISTRY
@@ -305,12 +317,14 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
         est.runs_done += done
         if done < total:
             jobs_left += 1
-        if job.same_as:              # another job's runs, copied from its output: a start-up only
-            est.runs_same += total
+        taken = _runs_taken(exp, job)   # another job's runs, copied from its output
+        est.runs_same += taken
+        if taken >= total:           # a start-up only
             continue
         waypoint = REGISTRY[job.planner].kind == "waypoint" if job.planner in REGISTRY else True
         scale = exp.budget_scale if waypoint else 1.0
-        left = (total - done) / total if total else 0.0
+        # the taken runs are each map's first (run indices 0, 1, ...): of the runs done, those beyond them ran
+        left = max(0.0, (total - max(done, taken)) / total) if total else 0.0
         w = 0.0
         for m in job.maps:
             s = per.get((job.planner, m))

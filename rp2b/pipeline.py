@@ -86,9 +86,10 @@ class Job:
     variant: str = ""
     warm_start: bool = False
     seed_key: str = ""   # seeds from this name instead of the planner's (common random numbers)
-    #: the key of a main-study job whose runs are this job's runs (same planner, settings, seeds and
-    #: maps: the sensitivity study's cell at the planner's defaults); the job then takes its records
-    #: from that job's output instead of running them (:func:`mark_same_runs`)
+    #: the key of a job whose output holds some or all of this job's runs (same planner, settings and
+    #: seeds: the sensitivity study's cell at the planner's defaults, from the main study's job; the
+    #: main study's runs that are warm-start pairs' cold runs, from the warm-start job); the job takes
+    #: those records from that output instead of running them (:func:`mark_same_runs`)
     same_as: str = ""
 
     @property
@@ -408,6 +409,33 @@ def mark_same_runs(exp: Experiment) -> None:
             if effective == src_settings:
                 j.same_as = src.key
                 break
+    _mark_cold_runs(exp, main)
+
+
+def _mark_cold_runs(exp: Experiment, main: dict) -> None:
+    """A warm-start pair's cold run is the main study's run of the same index: the planner's seed
+    (:func:`rp2b.batch.run_seed`), the same settings, and the model it saves changes nothing in
+    the run. So a main-study job takes those runs from the warm-start job of its planner whose maps
+    overlap its own most (:attr:`Job.same_as`; the paper experiment: runs 0-4 of QSMODE's and
+    DQSMODE's main jobs, 500 runs), unless the warm-start job comes from the reference archive
+    (its output is not made) or the main job already takes runs from elsewhere."""
+    from .registry import REGISTRY
+    warm: dict[str, list[Job]] = {}
+    for j in exp.jobs:
+        if j.warm_start and not j.seed_key and not exp.reused(j.key) and j.planner in main:
+            warm.setdefault(j.planner, []).append(j)
+    for planner, sources in warm.items():
+        for j, settings in main[planner]:
+            if j.same_as or j.seed_key:
+                continue
+            best, overlap = None, 0
+            for src in sources:
+                n = len(set(src.maps) & set(j.maps))
+                if n > overlap and set(_run_range(src.runs)) <= set(_run_range(j.runs)) \
+                        and REGISTRY[planner](**src.settings).settings == settings:
+                    best, overlap = src, n
+            if best is not None:
+                j.same_as = best.key
 
 
 def _archive_config(value: Any, base_dir: str | Path) -> dict | None:

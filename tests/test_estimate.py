@@ -69,6 +69,20 @@ def test_warm_start_pairs_and_study_configurations_count_at_their_planners_time(
     assert e.work_s["rl"] == pytest.approx((2 * 2.0 + 1 * 4.0) * 0.5)
 
 
+def test_the_main_runs_that_are_cold_runs_of_warm_start_pairs_count_once():
+    # DQSMODE's main job on M1, M2 (4 runs each) takes runs 0-1 of M1 from the warm-start job's cold runs
+    exp = _exp(planners=["DQSMODE"], maps=["M1", "M2"], runs=4, studies={
+        "warm_start": {"enabled": True, "planner": "DQSMODE", "maps": ["M1"], "runs": 2}})
+    main = {j.maps[0]: j for j in exp.jobs if j.study == "main"}      # one job per map
+    assert main["M1"].same_as == next(j.key for j in exp.jobs if j.warm_start) and not main["M2"].same_as
+    t = pd.DataFrame({"planner": ["DQSMODE"] * 2, "map": ["M1", "M2"], "seconds": [3.0, 5.0]})
+    e = estimate(exp, t, startup_s=0.0)
+    assert e.runs == 8 + 4 and e.runs_same == 2 and "2 runs are other jobs' runs" in e.summary(2)
+    # M1's job runs 2 of its 4 runs, M2's all 4
+    assert e.work_s["main"] == pytest.approx(2 * 3.0 * 0.5 + 4 * 5.0 * 0.5)
+    assert e.work_s["warm_start"] == pytest.approx(2 * 2 * 3.0 * 0.5)
+
+
 def test_times_table_round_trip_and_from_runs(tmp_path):
     runs = pd.DataFrame({"planner": ["DE", "DE", "A*"], "map": ["M1", "M1", "M1"], "study": "main",
                          "variant": "", "status": "ok", "wall_time": [1.0, 3.0, 0.2],

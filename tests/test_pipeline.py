@@ -302,7 +302,7 @@ def test_the_sensitivity_cell_at_the_defaults_takes_the_main_study_runs():
     load_all()
     paper = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
     exp = resolve(paper)
-    same = [j for j in exp.jobs if j.same_as]
+    same = [j for j in exp.jobs if j.same_as and j.study == "sensitivity"]
     # DQSMODE's defaults are P_rl 0.5 -> 0: that cell's five jobs, on the main jobs of the same maps
     assert {j.variant for j in same} == {"p_rl_init=0.5,p_rl_min=0.0"} and len(same) == 5
     for j in same:
@@ -311,14 +311,19 @@ def test_the_sensitivity_cell_at_the_defaults_takes_the_main_study_runs():
         args = job_command_args(exp, j, jobs_dir="results/paper/jobs")
         assert args[args.index("--same-as") + 1] == f"results/paper/jobs/{j.same_as}.json"
         assert "--same-as" not in job_command_args(exp, j)
-    assert not any(j.same_as for j in exp.jobs if j.study != "sensitivity")
+    # the main study's QSMODE and DQSMODE jobs take runs 0-4 from the warm-start jobs of their maps
+    cold = [j for j in exp.jobs if j.same_as and j.study != "sensitivity"]
+    assert {(j.study, j.planner) for j in cold} == {("main", "QSMODE"), ("main", "DQSMODE")} and len(cold) == 10
+    for j in cold:
+        src = exp.job(j.same_as)
+        assert src.warm_start and (src.planner, src.maps, src.runs) == (j.planner, j.maps, "0-4")
     # other settings in the main study: the cell that equals them is the one taken
     exp = resolve({**paper, "planner_settings": {"DQSMODE": {"p_rl_init": 0.7}}})
-    assert {j.variant for j in exp.jobs if j.same_as} == {"p_rl_init=0.7,p_rl_min=0.0"}
+    assert {j.variant for j in exp.jobs if j.same_as and j.study == "sensitivity"} == {"p_rl_init=0.7,p_rl_min=0.0"}
     # more runs than the main study has: run
     sens = {**paper["studies"]["sensitivity"], "runs": 31}
     exp = resolve({**paper, "studies": {**paper["studies"], "sensitivity": sens}})
-    assert not any(j.same_as for j in exp.jobs)
+    assert not any(j.same_as for j in exp.jobs if j.study == "sensitivity")
     # maps the main job does not cover: run
     exp = resolve(paper)
     for j in exp.jobs:
@@ -326,7 +331,21 @@ def test_the_sensitivity_cell_at_the_defaults_takes_the_main_study_runs():
         if j.study == "sensitivity":
             j.maps = ["M10", "M11"]
     mark_same_runs(exp)
-    assert not any(j.same_as for j in exp.jobs)
+    assert not any(j.same_as for j in exp.jobs if j.study == "sensitivity")
+    # more warm-start pairs than main runs, or other warm-start settings: the main jobs run their own
+    for warm in ({"runs": 31}, {}):
+        cfg = {**paper, "studies": {**paper["studies"], "warm_start": {**paper["studies"]["warm_start"], **warm}}}
+        if not warm:
+            cfg["studies"]["sensitivity"] = {"enabled": False}
+            exp = resolve(cfg)
+            for j in exp.jobs:
+                j.same_as = ""
+                if j.warm_start:
+                    j.settings = {"p_rl_init": 0.7}
+            mark_same_runs(exp)
+        else:
+            exp = resolve(cfg)
+        assert not any(j.same_as for j in exp.jobs if j.study == "main")
 
 
 def _comparable(rec):
@@ -372,6 +391,37 @@ def test_run_job_takes_the_runs_another_job_holds_and_runs_the_rest(tmp_path):
         run_job("DE", maps[1:], [0], base_seed=5, study="sensitivity", run_dir=tmp_path / f"other{i}",
                 out=tmp_path / f"other{i}.json", log=log, same_as=tmp_path / "main.json", **kw)
         assert "taken" not in log.getvalue()
+
+
+def test_a_main_job_takes_the_cold_runs_of_warm_start_pairs_as_its_own_runs(tmp_path):
+    import io
+    from rp2b.batch import run_job
+    from rp2b.maps import get_map
+    maps = [get_map("M3")]
+    quiet = open(os.devnull, "w")
+    kw = {"base_seed": 7, "budget_scale": 0.01, "experiment": "e"}
+    warm = run_job("QSMODE", maps, [0, 1], study="warm_start", warm_start=True, run_dir=tmp_path / "warm",
+                   out=tmp_path / "warm.json", log=quiet, **kw)
+    alone = run_job("QSMODE", maps, [0, 1, 2], study="main", run_dir=tmp_path / "alone",
+                    out=tmp_path / "alone.json", log=quiet, **kw)
+    log = io.StringIO()
+    took = run_job("QSMODE", maps, [0, 1, 2], study="main", run_dir=tmp_path / "took", out=tmp_path / "took.json",
+                   log=log, same_as=tmp_path / "warm.json", **kw)
+    assert log.getvalue().count("taken (not run again)") == 2 and "run 2 seed" in log.getvalue()
+    cold = [r for r in warm if r["variant"] == "cold"]
+    assert all(r["settings"]["save_model_path"] for r in cold)
+    # the records are the ones the main job writes running them: settings and their digest included
+    for a, b in zip(alone, took):
+        assert _comparable(a) == _comparable(b) and b["settings"]["save_model_path"] == ""
+        assert (b["study"], b["variant"]) == ("main", "")
+    for c, b in zip(cold, took):
+        assert (c["seed"], c["cost"], c["iterations"]) == (b["seed"], b["cost"], b["iterations"])
+    # a warm run (another seed, a loaded model) is never taken
+    log = io.StringIO()
+    run_job("QSMODE", maps, [0], study="main", run_dir=tmp_path / "w2", out=tmp_path / "w2.json", log=log,
+            same_as=tmp_path / "warm.json", settings={"warm_start_path": str(tmp_path / "warm" / "M3" / "model_run0")},
+            **kw)
+    assert "taken" not in log.getvalue()
 
 
 def test_snakemake_takes_the_sensitivity_cell_from_the_main_job(tmp_path):
