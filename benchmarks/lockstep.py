@@ -6,7 +6,8 @@ two processes left to run at their own pace, can be off by more than the change.
 process imports the code of this checkout and one the code of a baseline checkout (``--baseline
 DIR``: another clone or a ``git worktree`` of the commit to compare with). Both get each
 (planner, map) run at the same moment, one per core, and the next only when both are done, so every
-pair of runs sees the same host. It prints, per planner, the CPU seconds summed over the maps in
+pair of runs sees the same host; the two workers are pinned to two CPUs and swapped from one run to
+the next, so that a slower CPU slows both alike. It prints, per planner, the CPU seconds summed over the maps in
 each version, their ratio (this checkout / the baseline), and whether every run's final cost and
 evaluation count are identical; exit 1 if any is not.
 
@@ -54,6 +55,24 @@ def _start(root: Path) -> subprocess.Popen:
                             stdout=subprocess.PIPE, text=True, env=env, cwd=str(root))
 
 
+def _pin(a: subprocess.Popen, b: subprocess.Popen, i: int) -> None:
+    """The two workers on two different CPUs, swapped from one run to the next, so that a CPU that
+    runs slower than the other (a busy sibling thread on the host) slows both versions alike. Where
+    the process cannot choose its CPUs (or has one), the scheduler places them."""
+    try:
+        cpus = sorted(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return
+    if len(cpus) < 2:
+        return
+    first, second = (cpus[0], cpus[1]) if i % 2 == 0 else (cpus[1], cpus[0])
+    try:
+        os.sched_setaffinity(a.pid, {first})
+        os.sched_setaffinity(b.pid, {second})
+    except OSError:
+        pass
+
+
 def lockstep(baseline: str | Path, planners, maps, *, seed: int = 0, budget_scale: float = 1.0,
              here: str | Path | None = None, log=print) -> dict:
     """{planner: {"here": CPU s, "baseline": CPU s, "ratio": here / baseline, "identical": bool,
@@ -70,6 +89,7 @@ def lockstep(baseline: str | Path, planners, maps, *, seed: int = 0, budget_scal
             tasks = [(p, *_WARM)] + [(p, m, int(seed), float(budget_scale)) for m in maps]
             tot = {"here": 0.0, "baseline": 0.0, "identical": True, "runs": 0}
             for i, task in enumerate(tasks):
+                _pin(a, b, i)
                 for w in (a, b):
                     w.stdin.write(json.dumps(task) + "\n")
                     w.stdin.flush()

@@ -478,3 +478,22 @@ def test_the_lockstep_benchmark_runs_two_checkouts_side_by_side(tmp_path):
     assert lockstep_main(["--baseline", str(base), "--planners", "DE", "--maps", "M1",
                           "--budget-scale", "0.1"]) == 1
     assert lockstep_main(["--baseline", str(tmp_path), "--planners", "DE", "--maps", "M1"]) == 2
+
+
+def test_lockstep_swaps_the_workers_cpus_from_one_run_to_the_next():
+    import os
+    import subprocess
+    from benchmarks.lockstep import _pin
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    if len(cpus) < 2:
+        pytest.skip("one CPU: the scheduler places the workers")
+    a, b = (subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"]) for _ in range(2))
+    try:
+        for i in range(3):
+            _pin(a, b, i)
+            want = (cpus[0], cpus[1]) if i % 2 == 0 else (cpus[1], cpus[0])
+            assert (os.sched_getaffinity(a.pid), os.sched_getaffinity(b.pid)) == ({want[0]}, {want[1]})
+    finally:
+        for w in (a, b):
+            w.kill()
+            w.wait()
