@@ -381,7 +381,8 @@ def _run_range(runs: str) -> range:
 
 
 def mark_same_runs(exp: Experiment) -> None:
-    """Mark the jobs whose every run is a run of a main-study job (:attr:`Job.same_as`): the same
+    """Mark the jobs whose every run is a run of a main-study job, and the main-study jobs whose first
+    runs are warm-start pairs' cold runs (:func:`_mark_cold_runs`) (:attr:`Job.same_as`): the same
     planner, the same effective settings (the planner's defaults with each job's settings laid
     over them), the same seed name, its maps among that job's and its runs among that job's
     (the seeds are the planner's, so such a run is that job's run bit for bit). In the paper
@@ -420,19 +421,18 @@ def _mark_cold_runs(exp: Experiment, main: dict) -> None:
     DQSMODE's main jobs, 500 runs), unless the warm-start job comes from the reference archive
     (its output is not made) or the main job already takes runs from elsewhere."""
     from .registry import REGISTRY
-    warm: dict[str, list[Job]] = {}
+    warm: dict[str, list[tuple[Job, dict]]] = {}
     for j in exp.jobs:
         if j.warm_start and not j.seed_key and not exp.reused(j.key) and j.planner in main:
-            warm.setdefault(j.planner, []).append(j)
+            warm.setdefault(j.planner, []).append((j, REGISTRY[j.planner](**j.settings).settings))
     for planner, sources in warm.items():
         for j, settings in main[planner]:
             if j.same_as or j.seed_key:
                 continue
             best, overlap = None, 0
-            for src in sources:
+            for src, src_settings in sources:
                 n = len(set(src.maps) & set(j.maps))
-                if n > overlap and set(_run_range(src.runs)) <= set(_run_range(j.runs)) \
-                        and REGISTRY[planner](**src.settings).settings == settings:
+                if n > overlap and set(_run_range(src.runs)) <= set(_run_range(j.runs)) and src_settings == settings:
                     best, overlap = src, n
             if best is not None:
                 j.same_as = best.key
