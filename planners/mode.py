@@ -29,9 +29,9 @@ RL part) and may replace the operator-probability rule
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import minimize
 
 from planners import mode_kernels as _k
+from planners.slsqp import minimize_slsqp
 from rp2b.planner import Planner
 from rp2b.problem import BudgetExhausted, Problem
 from rp2b.registry import register
@@ -296,8 +296,7 @@ class MODE(Planner):
             return (vals - f0x) / h
 
         try:
-            minimize(fun, x0, jac=jac, method="SLSQP", bounds=list(zip(lb, ub)),
-                     options={"maxiter": 10 ** 6, "ftol": 1e-12})
+            minimize_slsqp(fun, jac, x0, lb, ub, maxiter=10 ** 6, ftol=1e-12)
         except _LocalBudgetSpent:
             pass
         return best[0], best[1]
