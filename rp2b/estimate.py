@@ -33,6 +33,13 @@ hour can be far from the next: ``--host-speed`` times a few of the table's runs 
 planners with the most work in the experiment, each on its fastest, median and slowest map:
 :func:`sample_for_speed`, :func:`host_speed`; about 15 s) and adds the expected wall time at the
 speed they show. Its ratio also takes in any change of the planners' code since the table was made.
+
+The table is timed on one kind of CPU (its header's ``cpu_kind:`` line, :func:`rp2b.fingerprint.cpu_kind`);
+on another kind the same runs take a different time (the AVX2 EPYC, ``x86-64-v3``, ran the paper
+experiment's runs at 0.57x the speed of the AVX-512 one the table was made on). Where the host's kind
+is not the table's, the estimate says so and, from ``rp2b/data/cpu_speeds.csv`` (measured speeds of
+whole experiments' runs on each kind against the table's), adds the wall time at that kind's speed,
+or says that none is measured.
 """
 from __future__ import annotations
 
@@ -47,10 +54,13 @@ import pandas as pd
 from .pipeline import VARIANT_STUDIES, Experiment, Job, _run_range
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
-           "runs_done", "measure_startup", "measure_times", "load_experiment", "sample_for_speed", "host_speed"]
+           "runs_done", "measure_startup", "measure_times", "load_experiment", "sample_for_speed", "host_speed",
+           "CPU_SPEEDS", "table_cpu_kind", "cpu_speed"]
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
+#: Measured speeds of the experiment's runs per CPU kind, against the per-run table's kind.
+CPU_SPEEDS = Path(__file__).parent / "data" / "cpu_speeds.csv"
 #: CPU seconds of one job process's start-up (imports, registry, compiled kernels from numba's
 #: cache), measured with ``python -m rp2b estimate --measure-startup`` (:func:`measure_startup`).
 STARTUP_S = 0.9
@@ -195,7 +205,7 @@ class Estimate:
     def wall_s(self, cores: int) -> float:
         return self.cpu_s / max(1, int(cores))
 
-    def summary(self, cores: int, source: str = "", speed: dict | None = None) -> str:
+    def summary(self, cores: int, source: str = "", speed: dict | None = None, cpu: dict | None = None) -> str:
         studies = ", ".join(f"{k} {v / 3600:.2f}" for k, v in self.work_s.items())
         done = f"; {self.runs_done} of {self.runs} runs already done" if self.runs_done else ""
         if self.runs_archived:
@@ -211,6 +221,15 @@ class Estimate:
             lines.append(f"this machine now runs {speed['runs']} of the table's runs at {speed['speed']:.2f}x the "
                          f"table's speed ({speed['measured_s']:.1f} s against {speed['table_s']:.1f} s): about "
                          f"{_hours(self.wall_s(cores) / speed['speed'])} wall for the runs at that speed")
+        if cpu is not None and cpu["here"] != cpu["table"]:
+            if cpu.get("speed"):
+                lines.append(f"this machine's CPU is {cpu['here']}, the table's runs were timed on {cpu['table']}: "
+                             f"{cpu['here']} ran them at {cpu['speed']:.2f}x that speed ({cpu['source']}), so about "
+                             f"{_hours(self.wall_s(cores) / cpu['speed'])} wall for the runs here")
+            else:
+                lines.append(f"this machine's CPU is {cpu['here']}, the table's runs were timed on {cpu['table']}, and "
+                             f"no speed of {cpu['here']} against it is measured ({CPU_SPEEDS.name}): the time here "
+                             f"may be far from the estimate")
         if source:
             lines.append(f"(per-run times: {source})")
         if self.missing:
@@ -254,11 +273,48 @@ def write_times(times: pd.DataFrame, path: str | Path, source: str) -> None:
     path.write_text(head + times.to_csv(index=False, float_format="%.4g"))
 
 
+def table_cpu_kind(path: str | Path = RUN_TIMES) -> str | None:
+    """The CPU kind a per-run table was timed on (its header's ``# cpu_kind: KIND`` line), or None."""
+    for line in Path(path).read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        key, _, value = line[1:].strip().partition(":")
+        if key.strip() == "cpu_kind" and value.strip():
+            return value.strip()
+    return None
+
+
+def cpu_speed(here: str, table: str, path: str | Path = CPU_SPEEDS) -> dict:
+    """The measured speed of ``here``'s runs against ``table``'s (rows cpu_kind, against, speed, source
+    of ``path``): ``{"here", "table", "speed", "source"}``, speed None where none is measured."""
+    out = {"here": here, "table": table, "speed": None, "source": ""}
+    path = Path(path)
+    if here == table or not path.exists():
+        return out
+    t = pd.read_csv(path, comment="#")
+    missing = {"cpu_kind", "against", "speed", "source"} - set(t.columns)
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(sorted(missing))}; "
+                         f"expected cpu_kind, against, speed, source")
+    row = t[(t["cpu_kind"] == here) & (t["against"] == table)]
+    if len(row):
+        try:
+            v = float(row["speed"].iloc[0])
+        except (TypeError, ValueError):
+            v = float("nan")
+        if not v > 0:
+            raise ValueError(f"{path}: speed of {here} against {table} is {row['speed'].iloc[0]!r}; expected a "
+                             f"positive number")
+        out.update(speed=v, source=str(row["source"].iloc[0]))
+    return out
+
+
 def load_times(path: str | Path = RUN_TIMES) -> tuple[pd.DataFrame, str]:
     """The per-run time table and its provenance (the header's comment lines)."""
     path = Path(path)
     lines = path.read_text().splitlines()
-    source = " ".join(line[1:].strip() for line in lines if line.startswith("#"))
+    source = " ".join(line[1:].strip() for line in lines if line.startswith("#") and
+                      not line[1:].strip().startswith("cpu_kind:"))
     t = pd.read_csv(path, comment="#")
     missing = {"planner", "map", "seconds"} - set(t.columns)
     if missing:
@@ -388,7 +444,8 @@ def _measure_main(args) -> int:
                 break
     except OSError:
         pass
-    src = (f"Wall seconds of one run at the full budget, per (planner, map), measured on {cpu} "
+    src = (f"cpu_kind: {cpu_kind()}\n"
+           f"Wall seconds of one run at the full budget, per (planner, map), measured on {cpu} "
            f"({cpu_kind()}, {os.cpu_count()} cores), {args.parallel} runs at a time, nothing else running\n"
            f"(seed {args.seed}; {len(t)} runs: every planner of {args.config}'s jobs on its {len(maps)} maps; "
            f"{args.note or 'an otherwise idle machine'}).\n"
@@ -414,8 +471,10 @@ def main(args) -> int:
         runs = pd.read_parquet(args.source)
         t = times_from_runs(runs)
         exp = str(runs["experiment"].iloc[0]) if len(runs) else "?"
+        from .fingerprint import cpu_kind
         from .runner import software_versions
-        src = (f"Mean wall seconds of one run at the full budget, per (planner, map), from {args.source}\n"
+        src = (f"cpu_kind: {cpu_kind()}\n"
+               f"Mean wall seconds of one run at the full budget, per (planner, map), from {args.source}\n"
                f"(experiment {exp}: {int(t['runs'].sum())} runs; {args.note or 'this machine'}).\n"
                f"Made with: python -m rp2b estimate --write-times {args.write_times} --from {args.source}\n"
                f"Software: {', '.join(f'{k} {v}' for k, v in sorted(software_versions().items()))}")
@@ -438,5 +497,8 @@ def main(args) -> int:
         print(f"timing {len(pairs)} runs of the table ({', '.join(f'{p} {m}' for p, m in pairs)}), "
               f"{args.parallel} at a time, for this machine's speed now (nothing else should run)", flush=True)
         speed = host_speed(times, pairs, parallel=args.parallel, seed=args.seed)
-    print(est.summary(args.cores, source, speed))
+    from .fingerprint import cpu_kind
+    kind = table_cpu_kind(tpath)
+    cpu = cpu_speed(cpu_kind(), kind) if kind else None
+    print(est.summary(args.cores, source, speed, cpu))
     return 0

@@ -203,3 +203,40 @@ def test_the_command_measures_the_hosts_speed_on_real_runs(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert "timing 4 runs of the table (DE M1, DE M2, A* M1, A* M2), 1 at a time" in r.stdout
     assert "this machine now runs 4 of the table's runs at " in r.stdout
+
+
+def test_the_table_names_its_cpu_kind_and_another_kind_gets_its_measured_speed(tmp_path):
+    from rp2b.estimate import RUN_TIMES, cpu_speed, table_cpu_kind
+    from rp2b.fingerprint import cpu_kind
+    write_times(TIMES, tmp_path / "t.csv", "cpu_kind: kind-A\na test table")
+    assert table_cpu_kind(tmp_path / "t.csv") == "kind-A"
+    assert load_times(tmp_path / "t.csv")[1] == "a test table"      # the kind is not part of the provenance
+    write_times(TIMES, tmp_path / "none.csv", "a table of no stated kind")
+    assert table_cpu_kind(tmp_path / "none.csv") is None
+    assert table_cpu_kind(RUN_TIMES) == "x86-64-v4-amd"              # the committed table says its kind
+    speeds = tmp_path / "speeds.csv"
+    speeds.write_text("# a comment\ncpu_kind,against,speed,source\nkind-B,kind-A,0.5,\"a test run\"\n")
+    assert cpu_speed("kind-B", "kind-A", speeds) == {"here": "kind-B", "table": "kind-A", "speed": 0.5,
+                                                     "source": "a test run"}
+    assert cpu_speed("kind-C", "kind-A", speeds)["speed"] is None
+    assert cpu_speed("kind-A", "kind-A", speeds)["speed"] is None
+    est = estimate(_exp(), TIMES)
+    text = est.summary(2, "", None, cpu_speed("kind-B", "kind-A", speeds))
+    wall = est.wall_s(2)
+    assert "this machine's CPU is kind-B, the table's runs were timed on kind-A" in text
+    h, m = divmod(int(round(wall / 0.5 / 60)), 60)
+    assert (f"{h} h {m:02d} min" if h else f"{m} min") + " wall for the runs here" in text
+    assert "no speed of kind-C" in est.summary(2, "", None, cpu_speed("kind-C", "kind-A", speeds))
+    assert "this machine's CPU" not in est.summary(2, "", None, cpu_speed("kind-A", "kind-A", speeds))
+    (tmp_path / "bad.csv").write_text("cpu_kind,against,speed,source\nkind-B,kind-A,fast,x\n")
+    with pytest.raises(ValueError, match=r"bad.csv: speed of kind-B against kind-A is 'fast'"):
+        cpu_speed("kind-B", "kind-A", tmp_path / "bad.csv")
+    # the command: a table of another kind than this machine's, with this machine's speed measured
+    cfg = tmp_path / "config" / "e.yaml"
+    cfg.parent.mkdir()
+    cfg.write_text(yaml.safe_dump({"experiment": "e", "planners": ["DE"], "maps": ["M1", "M2"], "runs": 2,
+                                   "budget_scale": 1.0}))
+    r = subprocess.run([sys.executable, "-m", "rp2b", "estimate", str(cfg), "--times", str(tmp_path / "t.csv"),
+                        "--cores", "2", "--results", str(tmp_path / "none")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert f"this machine's CPU is {cpu_kind()}, the table's runs were timed on kind-A" in r.stdout
