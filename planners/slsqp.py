@@ -22,20 +22,40 @@ from __future__ import annotations
 
 from typing import Callable
 
+import numba
 import numpy as np
-from scipy.optimize import minimize
-
-try:    # SciPy >= 1.16: the C rewrite of SLSQP with its state in a dict
-    from scipy.optimize._slsqplib import slsqp as _slsqp_step
-except ImportError:     # pragma: no cover - another SciPy
-    _slsqp_step = None
 
 __all__ = ["minimize_slsqp", "compiled_step_available"]
+
+#: SciPy's compiled SLSQP step, imported on the first local search: ``scipy.optimize`` takes
+#: 0.35-0.6 s to import, which every job process of a planner without a local search (most of
+#: them) would otherwise pay at start-up, since the registry imports every planner's module.
+_step = []
+
+
+def _slsqp_step():
+    if not _step:
+        try:    # SciPy >= 1.16: the C rewrite of SLSQP with its state in a dict
+            from scipy.optimize._slsqplib import slsqp
+        except ImportError:     # pragma: no cover - another SciPy
+            slsqp = None
+        _step.append(slsqp)
+    return _step[0]
+
+
+@numba.njit(cache=True)
+def same_values(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal(a, b)`` for two 1-D float arrays of one length (NaN equals nothing), in
+    under a microsecond instead of about three."""
+    for i in range(a.shape[0]):
+        if not a[i] == b[i]:
+            return False
+    return True
 
 
 def compiled_step_available() -> bool:
     """Whether SciPy's compiled SLSQP step is importable (else :func:`minimize_slsqp` is ``minimize``)."""
-    return _slsqp_step is not None
+    return _slsqp_step() is not None
 
 
 def minimize_slsqp(fun: Callable[[np.ndarray], float], jac: Callable[[np.ndarray], np.ndarray],
@@ -43,7 +63,9 @@ def minimize_slsqp(fun: Callable[[np.ndarray], float], jac: Callable[[np.ndarray
     """``scipy.optimize.minimize(fun, x0, jac=jac, method="SLSQP", bounds=list(zip(lb, ub)),
     options={"maxiter": maxiter, "ftol": ftol})`` for box bounds (no constraints): the same calls of
     ``fun`` and ``jac``, the same result x. Exceptions raised by ``fun`` or ``jac`` propagate."""
-    if _slsqp_step is None:     # pragma: no cover - another SciPy
+    step = _slsqp_step()
+    if step is None:     # pragma: no cover - another SciPy
+        from scipy.optimize import minimize
         return minimize(fun, x0, jac=jac, method="SLSQP", bounds=list(zip(lb, ub)),
                         options={"maxiter": maxiter, "ftol": ftol}).x
     lo = np.asarray(lb, dtype=np.float64)
@@ -52,10 +74,10 @@ def minimize_slsqp(fun: Callable[[np.ndarray], float], jac: Callable[[np.ndarray
     n = len(x)
     # the memo of scipy's ScalarFunction: the point last evaluated, f then g, each once per point
     at = x.copy()
-    fx = fun(np.copy(at))
+    fx = fun(at.copy())
     if not np.isscalar(fx):
         fx = np.asarray(fx).item()
-    g = np.atleast_1d(jac(np.copy(at)))
+    g = np.atleast_1d(jac(at.copy()))
     f_fresh = g_fresh = True
     state = {"acc": ftol, "alpha": 0.0, "f0": 0.0, "gs": 0.0, "h1": 0.0, "h2": 0.0, "h3": 0.0, "h4": 0.0,
              "t": 0.0, "t0": 0.0, "tol": 10.0 * ftol, "exact": 0, "inconsistent": 0, "reset": 0, "iter": 0,
@@ -70,20 +92,20 @@ def minimize_slsqp(fun: Callable[[np.ndarray], float], jac: Callable[[np.ndarray
     xl[~np.isfinite(xl)] = np.nan     # an infinite bound is NaN to the compiled step, as in scipy
     xu[~np.isfinite(xu)] = np.nan
     while True:
-        _slsqp_step(state, fx, g, C, d, x, mult, xl, xu, buffer, indices)
+        step(state, fx, g, C, d, x, mult, xl, xu, buffer, indices)
         mode = state["mode"]
         if mode == 1 or mode == -1:
-            if not np.array_equal(x, at):
+            if not same_values(x, at):
                 at = x.copy()
                 f_fresh = g_fresh = False
             if mode == 1:
                 if not f_fresh:
-                    fx = fun(np.copy(at))
+                    fx = fun(at.copy())
                     if not np.isscalar(fx):
                         fx = np.asarray(fx).item()
                     f_fresh = True
             elif not g_fresh:
-                g = np.atleast_1d(jac(np.copy(at)))
+                g = np.atleast_1d(jac(at.copy()))
                 g_fresh = True
         else:
             return x

@@ -97,3 +97,13 @@ def test_the_mode_family_runs_are_those_of_scipy_minimize(monkeypatch, planner, 
     assert np.array_equal(ours.trace_best, theirs.trace_best)
     assert {k: v for k, v in ours.info.items() if not k.endswith("time")} == \
         {k: v for k, v in theirs.info.items() if not k.endswith("time")}
+
+
+def test_the_memo_compares_points_as_array_equal_does():
+    from planners.slsqp import same_values
+    a = np.array([0.0, 1.5, -2.0])
+    cases = [a.copy(), np.array([-0.0, 1.5, -2.0]), np.array([0.0, 1.5, -2.0000000000000004]),
+             np.array([np.nan, 1.5, -2.0])]
+    for b in cases:
+        assert same_values(a, b) == np.array_equal(a, b)
+        assert same_values(b, b) == np.array_equal(b, b)
