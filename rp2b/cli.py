@@ -314,7 +314,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("estimate", help="an experiment's jobs, runs and expected time on this machine")
     sp.add_argument("config", nargs="?", help="the experiment (config/NAME.yaml)")
     sp.add_argument("--cores", type=int, default=2, help="cores the jobs run on (default 2)")
-    sp.add_argument("--times", help="per-run time table (default rp2b/data/run_times.csv)")
+    sp.add_argument("--times", help="per-run time table (default rp2b/data/run_times.KIND.csv for this "
+                                    "CPU kind where it exists, else rp2b/data/run_times.csv)")
     sp.add_argument("--results", help="the experiment's results folder, for the runs already done "
                                       "(default results/<experiment>)")
     sp.add_argument("--startup", type=float, default=0.9, help="CPU seconds per job process (default 0.9)")

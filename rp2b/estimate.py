@@ -36,10 +36,12 @@ speed they show. Its ratio also takes in any change of the planners' code since 
 
 The table is timed on one kind of CPU (its header's ``cpu_kind:`` line, :func:`rp2b.fingerprint.cpu_kind`);
 on another kind the same runs take a different time (the AVX2 EPYC, ``x86-64-v3``, ran the paper
-experiment's runs at 0.57x the speed of the AVX-512 one the table was made on). Where the host's kind
-is not the table's, the estimate says so and, from ``rp2b/data/cpu_speeds.csv`` (measured speeds of
-whole experiments' runs on each kind against the table's), adds the wall time at that kind's speed,
-or says that none is measured.
+experiment's runs at 0.57x the speed of the AVX-512 one the table was made on), and the planners'
+times change by different factors. So a kind may have its own table, ``rp2b/data/run_times.KIND.csv``
+(:func:`times_for`), which the estimate takes on a host of that kind. Where the host's kind is not
+the table's, the estimate says so and, from ``rp2b/data/cpu_speeds.csv`` (measured speeds of whole
+experiments' runs on each kind against the table's), adds the wall time at that kind's speed, or
+says that none is measured.
 """
 from __future__ import annotations
 
@@ -55,10 +57,17 @@ from .pipeline import VARIANT_STUDIES, Experiment, Job, _run_range
 
 __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "times_from_runs", "write_times",
            "runs_done", "measure_startup", "measure_times", "load_experiment", "sample_for_speed", "host_speed",
-           "CPU_SPEEDS", "table_cpu_kind", "cpu_speed"]
+           "CPU_SPEEDS", "table_cpu_kind", "cpu_speed", "times_for"]
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
+def times_for(kind: str) -> Path:
+    """The per-run table of CPU kind ``kind`` (``rp2b/data/run_times.KIND.csv``) where there is one,
+    else the default table (:data:`RUN_TIMES`, whose header names its kind)."""
+    own = RUN_TIMES.with_name(f"run_times.{kind}.csv")
+    return own if own.exists() else RUN_TIMES
+
+
 #: Measured speeds of the experiment's runs per CPU kind, against the per-run table's kind.
 CPU_SPEEDS = Path(__file__).parent / "data" / "cpu_speeds.csv"
 #: CPU seconds of one job process's start-up (imports, registry, compiled kernels from numba's
@@ -484,7 +493,8 @@ def main(args) -> int:
     exp = _experiment_of(args, "give an experiment config (config/NAME.yaml)")
     if exp is None:
         return 2
-    tpath = Path(args.times) if args.times else RUN_TIMES
+    from .fingerprint import cpu_kind
+    tpath = Path(args.times) if args.times else times_for(cpu_kind())
     if not tpath.exists():
         print(f"{len(exp.jobs)} jobs; no per-run time table ({tpath}) to estimate their time from")
         return 0
@@ -497,7 +507,6 @@ def main(args) -> int:
         print(f"timing {len(pairs)} runs of the table ({', '.join(f'{p} {m}' for p, m in pairs)}), "
               f"{args.parallel} at a time, for this machine's speed now (nothing else should run)", flush=True)
         speed = host_speed(times, pairs, parallel=args.parallel, seed=args.seed)
-    from .fingerprint import cpu_kind
     kind = table_cpu_kind(tpath)
     cpu = cpu_speed(cpu_kind(), kind) if kind else None
     print(est.summary(args.cores, source, speed, cpu))

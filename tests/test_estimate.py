@@ -240,3 +240,14 @@ def test_the_table_names_its_cpu_kind_and_another_kind_gets_its_measured_speed(t
                         "--cores", "2", "--results", str(tmp_path / "none")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert f"this machine's CPU is {cpu_kind()}, the table's runs were timed on kind-A" in r.stdout
+
+
+def test_a_cpu_kind_with_its_own_table_gets_it(monkeypatch, tmp_path):
+    import rp2b.estimate as est_mod
+    default = tmp_path / "run_times.csv"
+    write_times(TIMES, default, "cpu_kind: kind-A\nthe default table")
+    monkeypatch.setattr(est_mod, "RUN_TIMES", default)
+    assert est_mod.times_for("kind-B") == default
+    own = tmp_path / "run_times.kind-B.csv"
+    write_times(TIMES, own, "cpu_kind: kind-B\nkind B's own table")
+    assert est_mod.times_for("kind-B") == own and est_mod.times_for("kind-A") == default
