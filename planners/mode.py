@@ -151,18 +151,20 @@ class MODE(Planner):
         st.f = problem.evaluate(X)
 
     # ------------------------------------------------------------------ sampling
-    def _sample_parameters(self, N: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def _sample_parameters(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Sort the population by cost, then draw the generation's CR and F (before the clip of F
+        at 1 and the sort of CR, which :func:`mode_kernels.draw_generation_counted` does)."""
         st, s = self.state, self.settings
-        # r ~ U{0..H-1}; CR ~ Normal(MCR[r], sigma) clipped to [0, 1] (0 where MCR[r] == -1)
-        CR, muF, arg = _k.draw_parameters(self._rng_handle(rng), N, st.MF, st.MCR, float(s["cr_sigma"]))
+        # the population in stable cost order; r ~ U{0..H-1}; CR ~ Normal(MCR[r], sigma) clipped to
+        # [0, 1] (0 where MCR[r] == -1)
+        st.X, st.f, st.ids, CR, muF, arg = _k.sort_and_draw_parameters(
+            self._rng_handle(rng), st.X, st.f, st.ids, st.MF, st.MCR, float(s["cr_sigma"]))
         gamma = s["f_gamma"]
         # F = muF + gamma * tan(pi * (U(0,1) - 0.5)), rows with F <= 0 redrawn (in row order)
-        F = np.empty(N)
-        bad = _k.cauchy_fill(F, muF, gamma, np.tan(arg), np.arange(N))
+        F, bad = _k.cauchy_first(muF, gamma, np.tan(arg))
         while bad.size:
             bad = _k.cauchy_fill(F, muF, gamma, np.tan(_k.cauchy_arg(rng.random(bad.size))), bad)
-        CR.sort()
-        return np.minimum(F, 1.0), CR
+        return F, CR
 
     def _rng_handle(self, rng: np.random.Generator) -> np.ndarray:
         """``rng`` for the compiled draws (:mod:`rp2b.rng_handle`), made once per Generator; the
@@ -178,15 +180,15 @@ class MODE(Planner):
     # ------------------------------------------------------------------ one generation
     def _generation(self) -> None:
         problem, rng, st, s = self.problem, self.rng, self.state, self.settings
-        st.X, st.f, st.ids = _k.take(st.X, st.f, st.ids, np.argsort(st.f, kind="stable"))
+        F, CR = self._sample_parameters(rng)
         X, f = st.X, st.f
         N = len(X)
-        F, CR = self._sample_parameters(N, rng)
         probs = np.asarray(self._operator_probabilities(), dtype=float)
-        op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u = _k.draw_generation(
-            self._rng_handle(rng), N, probs, max(int(round(s["phi12_rate"] * N)), 1),
-            max(int(round(s["phi3_rate"] * N)), 2), len(st.archive), self.nb)
-        self._last_op_counts = np.bincount(op, minlength=N_OPS)
+        # F clipped at 1, CR sorted, the generation's other draws and the operators' counts
+        F, op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u, self._last_op_counts = \
+            _k.draw_generation_counted(self._rng_handle(rng), F, CR, probs,
+                                       max(int(round(s["phi12_rate"] * N)), 1),
+                                       max(int(round(s["phi3_rate"] * N)), 2), len(st.archive), self.nb)
         log_u, log_cr = np.log(u), np.log(CR)        # log 0 = -inf (solve() ignores division by zero)
         U = _k.make_trials(X, st.archive, F, CR, op, phi12, phi3, r1, r2, r3, problem.lb, problem.ub,
                            brand, float(s["binomial_rate"]), mrand, jrand, start, log_u, log_cr,

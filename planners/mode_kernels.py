@@ -29,7 +29,8 @@ from rp2b.rng_handle import generator_of, rng_handle
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
            "diversity", "centroid_diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take",
-           "draw_parameters", "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up"]
+           "draw_parameters", "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up",
+           "sort_and_draw_parameters", "cauchy_first", "draw_generation_counted"]
 
 _PW_BLOCK = 128
 
@@ -426,6 +427,9 @@ def warm_up() -> None:
     g = rng_handle(gen)
     draw_parameters(g, 2, v, v, 0.1)
     draw_generation(g, 4, np.full(3, 1.0 / 3.0), 1, 2, 0, 1)   # N >= 3: r1, r3 need 3 distinct rows
+    sort_and_draw_parameters(g, X, v, i, v, v, 0.1)
+    cauchy_first(v, 0.1, v)
+    draw_generation_counted(g, np.ones(4), np.ones(4), np.full(3, 1.0 / 3.0), 1, 2, 0, 1)
     _warm[0] = True
 
 
@@ -559,3 +563,43 @@ def fd_rows(x, ub, step):
         for j in range(n):
             rows[i, j] = x[j] + (h[i] if i == j else 0.0)
     return h, rows
+
+
+@njit(cache=True)
+def sort_and_draw_parameters(handle, X, f, ids, MF, MCR, cr_sigma):
+    """A generation's first compiled call: the population sorted by cost (``take`` of the stable
+    argsort, as ``np.argsort(f, kind="stable")``: ties keep their order) and then
+    :func:`draw_parameters` on it, the same draws in the same order."""
+    X2, f2, ids2 = take(X, f, ids, np.argsort(f, kind="mergesort"))
+    CR, muF, arg = draw_parameters(handle, f2.size, MF, MCR, cr_sigma)
+    return X2, f2, ids2, CR, muF, arg
+
+
+@njit(cache=True)
+def cauchy_first(muF, gamma, tan_v):
+    """F = muF + gamma * tan_v (:func:`cauchy_fill` on every row of a new array) and its rows with
+    F <= 0."""
+    F = np.empty(muF.size)
+    for i in range(muF.size):
+        F[i] = muF[i] + gamma * tan_v[i]
+    return F, bad_f(F)
+
+
+@njit(cache=True)
+def draw_generation_counted(handle, F, CR, probs, n_phi12, n_phi3, n_archive, nb):
+    """The generation's second compiled call: ``np.minimum(F, 1.0)``, CR sorted in place (as
+    ``CR.sort()``), :func:`draw_generation` and the operators' counts (``np.bincount(op,
+    minlength=len(probs))``). Sorting draws nothing, so the draws are those of
+    :func:`draw_generation` alone."""
+    N = F.size
+    F1 = np.empty(N)
+    for i in range(N):
+        v = F[i]
+        F1[i] = v if (v <= 1.0 or v != v) else 1.0     # np.minimum: NaN propagates
+    CR.sort()
+    op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u = draw_generation(
+        handle, N, probs, n_phi12, n_phi3, n_archive, nb)
+    counts = np.zeros(probs.size, np.int64)
+    for i in range(N):
+        counts[op[i]] += 1
+    return F1, op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u, counts

@@ -115,3 +115,50 @@ def test_local_search_helpers_match_numpy():
         rows = xc[None, :] + np.diag(h)
         got_h, got_rows = _k.fd_rows(xc, ub, step)
         assert np.array_equal(got_h, h) and np.array_equal(got_rows, rows)
+
+
+@pytest.mark.parametrize("block", range(2))
+def test_the_fused_generation_kernels_match_the_numpy_steps(block):
+    """sort_and_draw_parameters, cauchy_first and draw_generation_counted against the steps they
+    replace: the stable sort and take, draw_parameters, cauchy_fill on every row, np.minimum(F, 1),
+    CR.sort(), draw_generation and np.bincount; with tied costs (a stable sort keeps their order)."""
+    meta = np.random.default_rng(2000 + block)
+    for trial in range(120):
+        N = int(meta.integers(4, 200))
+        H = int(meta.integers(1, 300))
+        D = int(meta.integers(1, 30))
+        nb = int(meta.integers(1, 25))
+        X = meta.random((N, D))
+        f = np.round(meta.random(N) * (3 if trial % 3 == 0 else 1e6)) / 7.0   # ties when trial % 3 == 0
+        ids = meta.permutation(N).astype(np.int64) + 100
+        MF, MCR = meta.random(H), meta.random(H)
+        MCR[meta.random(H) < 0.1] = -1.0
+        probs = meta.random(3) + 0.01
+        probs /= probs.sum()
+        n12, n3 = max(int(round(0.25 * N)), 1), max(int(round(0.5 * N)), 2)
+        n_arch = int(meta.integers(0, 3 * N))
+        seed = int(meta.integers(1 << 62))
+        a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+        ha, hb = rng_handle(a), rng_handle(b)
+        order = np.argsort(f, kind="stable")
+        want_pop = _k.take(X, f, ids, order)
+        CR, muF, arg = _k.draw_parameters(ha, N, MF, MCR, 0.1)
+        tan_v = np.tan(arg) * (5.0 if trial % 2 else 1.0)     # some F <= 0 and some F > 1
+        F = np.empty(N)
+        bad = _k.cauchy_fill(F, muF, 0.1, tan_v, np.arange(N))
+        CR.sort()
+        want_rest = _k.draw_generation(ha, N, probs, n12, n3, n_arch, nb)
+        want_counts = np.bincount(want_rest[0], minlength=3)
+        X2, f2, ids2, CR2, muF2, arg2 = _k.sort_and_draw_parameters(hb, X, f, ids, MF, MCR, 0.1)
+        for w, g in zip(want_pop, (X2, f2, ids2)):
+            assert np.array_equal(w, g) and w.dtype == g.dtype
+        assert np.array_equal(muF, muF2) and np.array_equal(arg, arg2)
+        F2, bad2 = _k.cauchy_first(muF2, 0.1, tan_v)
+        assert np.array_equal(F, F2) and np.array_equal(bad, bad2)
+        got = _k.draw_generation_counted(hb, F2, CR2, probs, n12, n3, n_arch, nb)
+        assert np.array_equal(got[0], np.minimum(F, 1.0))
+        assert np.array_equal(CR2, CR)                          # sorted in place
+        for w, g in zip(want_rest, got[1:12]):
+            assert np.array_equal(w, g)
+        assert np.array_equal(got[12], want_counts) and got[12].dtype == want_counts.dtype
+        assert a.bit_generator.state == b.bit_generator.state
