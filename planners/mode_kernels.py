@@ -580,9 +580,7 @@ def cauchy_first(muF, gamma, tan_v):
     """F = muF + gamma * tan_v (:func:`cauchy_fill` on every row of a new array) and its rows with
     F <= 0."""
     F = np.empty(muF.size)
-    for i in range(muF.size):
-        F[i] = muF[i] + gamma * tan_v[i]
-    return F, bad_f(F)
+    return F, cauchy_fill(F, muF, gamma, tan_v, np.arange(muF.size))
 
 
 @njit(cache=True)

@@ -20,6 +20,7 @@ gives the same evaluations.
 """
 from __future__ import annotations
 
+from functools import cache
 from typing import Callable
 
 import numba
@@ -27,20 +28,22 @@ import numpy as np
 
 __all__ = ["minimize_slsqp", "compiled_step_available"]
 
-#: SciPy's compiled SLSQP step, imported on the first local search: ``scipy.optimize`` takes
-#: 0.35-0.6 s to import, which every job process of a planner without a local search (most of
-#: them) would otherwise pay at start-up, since the registry imports every planner's module.
-_step = []
-
-
+@cache
 def _slsqp_step():
-    if not _step:
-        try:    # SciPy >= 1.16: the C rewrite of SLSQP with its state in a dict
-            from scipy.optimize._slsqplib import slsqp
-        except ImportError:     # pragma: no cover - another SciPy
-            slsqp = None
-        _step.append(slsqp)
-    return _step[0]
+    """SciPy's compiled SLSQP step (None where this SciPy has none), imported on the first local
+    search: ``scipy.optimize`` takes 0.35-0.6 s to import, which every job process of a planner
+    without a local search (most of them) would otherwise pay at start-up, since the registry
+    imports every planner's module."""
+    try:    # SciPy >= 1.16: the C rewrite of SLSQP with its state in a dict
+        from scipy.optimize._slsqplib import slsqp
+    except ImportError:     # pragma: no cover - another SciPy
+        return None
+    return slsqp
+
+
+def _scalar(fx):
+    """The objective's value as scipy's wrapper takes it: a true scalar."""
+    return fx if np.isscalar(fx) else np.asarray(fx).item()
 
 
 @numba.njit(cache=True)
@@ -74,9 +77,7 @@ def minimize_slsqp(fun: Callable[[np.ndarray], float], jac: Callable[[np.ndarray
     n = len(x)
     # the memo of scipy's ScalarFunction: the point last evaluated, f then g, each once per point
     at = x.copy()
-    fx = fun(at.copy())
-    if not np.isscalar(fx):
-        fx = np.asarray(fx).item()
+    fx = _scalar(fun(at.copy()))
     g = np.atleast_1d(jac(at.copy()))
     f_fresh = g_fresh = True
     state = {"acc": ftol, "alpha": 0.0, "f0": 0.0, "gs": 0.0, "h1": 0.0, "h2": 0.0, "h3": 0.0, "h4": 0.0,
@@ -100,9 +101,7 @@ def minimize_slsqp(fun: Callable[[np.ndarray], float], jac: Callable[[np.ndarray
                 f_fresh = g_fresh = False
             if mode == 1:
                 if not f_fresh:
-                    fx = fun(at.copy())
-                    if not np.isscalar(fx):
-                        fx = np.asarray(fx).item()
+                    fx = _scalar(fun(at.copy()))
                     f_fresh = True
             elif not g_fresh:
                 g = np.atleast_1d(jac(at.copy()))
