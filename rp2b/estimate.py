@@ -61,13 +61,6 @@ __all__ = ["RUN_TIMES", "STARTUP_S", "Estimate", "estimate", "load_times", "time
 
 #: The committed per-run times.
 RUN_TIMES = Path(__file__).parent / "data" / "run_times.csv"
-def times_for(kind: str) -> Path:
-    """The per-run table of CPU kind ``kind`` (``rp2b/data/run_times.KIND.csv``) where there is one,
-    else the default table (:data:`RUN_TIMES`, whose header names its kind)."""
-    own = RUN_TIMES.with_name(f"run_times.{kind}.csv")
-    return own if own.exists() else RUN_TIMES
-
-
 #: Measured speeds of the experiment's runs per CPU kind, against the per-run table's kind.
 CPU_SPEEDS = Path(__file__).parent / "data" / "cpu_speeds.csv"
 #: CPU seconds of one job process's start-up (imports, registry, compiled kernels from numba's
@@ -282,15 +275,32 @@ def write_times(times: pd.DataFrame, path: str | Path, source: str) -> None:
     path.write_text(head + times.to_csv(index=False, float_format="%.4g"))
 
 
-def table_cpu_kind(path: str | Path = RUN_TIMES) -> str | None:
-    """The CPU kind a per-run table was timed on (its header's ``# cpu_kind: KIND`` line), or None."""
+def times_for(kind: str) -> Path:
+    """The per-run table of CPU kind ``kind`` (``rp2b/data/run_times.KIND.csv``) where there is one,
+    else the default table (:data:`RUN_TIMES`, whose header names its kind)."""
+    own = RUN_TIMES.with_name(f"run_times.{kind}.csv")
+    return own if own.exists() else RUN_TIMES
+
+
+def _header(path: str | Path) -> tuple[str | None, list[str]]:
+    """A per-run table's header: the CPU kind of its ``# cpu_kind: KIND`` line (None without one)
+    and its other comment lines, stripped of the ``#``."""
+    kind, rest = None, []
     for line in Path(path).read_text().splitlines():
         if not line.startswith("#"):
-            break
-        key, _, value = line[1:].strip().partition(":")
-        if key.strip() == "cpu_kind" and value.strip():
-            return value.strip()
-    return None
+            continue
+        text = line[1:].strip()
+        key, _, value = text.partition(":")
+        if key.strip() == "cpu_kind":
+            kind = value.strip() or None
+        else:
+            rest.append(text)
+    return kind, rest
+
+
+def table_cpu_kind(path: str | Path = RUN_TIMES) -> str | None:
+    """The CPU kind a per-run table was timed on (its header's ``# cpu_kind: KIND`` line), or None."""
+    return _header(path)[0]
 
 
 def cpu_speed(here: str, table: str, path: str | Path = CPU_SPEEDS) -> dict:
@@ -321,9 +331,7 @@ def cpu_speed(here: str, table: str, path: str | Path = CPU_SPEEDS) -> dict:
 def load_times(path: str | Path = RUN_TIMES) -> tuple[pd.DataFrame, str]:
     """The per-run time table and its provenance (the header's comment lines)."""
     path = Path(path)
-    lines = path.read_text().splitlines()
-    source = " ".join(line[1:].strip() for line in lines if line.startswith("#") and
-                      not line[1:].strip().startswith("cpu_kind:"))
+    source = " ".join(_header(path)[1])
     t = pd.read_csv(path, comment="#")
     missing = {"planner", "map", "seconds"} - set(t.columns)
     if missing:
