@@ -23,11 +23,15 @@ move wherever a chain has moved.
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
+from rp2b.cost import CostModel
 from rp2b.grid import bresenham_moves, bresenham_start
-from rp2b.kernels import batch_spline_samples, path_length, segment_hits_circle, segment_hits_rect
+from rp2b.kernels import (batch_polyline_eval_bp, batch_spline_samples, path_length, segment_hits_circle,
+                          segment_hits_rect)
 
 from rp2b.spline import as_population
 
@@ -557,6 +561,46 @@ def q_updates_pool(Q, pool, start, count, alpha, gamma):  # pragma: no cover - c
     return n
 
 
+@numba.njit(cache=True)
+def pair_rewards(miss, steps, goal, origin, res, goal_xy, goal_reward, floor, circles, rects, geom, boxes, rx, ry,
+                 beta, inv_nobst):  # pragma: no cover - compiled
+    """:meth:`RewardTable._values` in one call, for a map problem's :class:`~rp2b.cost.CostModel`
+    without charged queries: the rewards of the pairs ``miss`` (rows ix, iy, a) and the number of
+    reward queries among them (the moves not into the goal cell). The same arithmetic in the same
+    order: the cell centres origin + cell * res, the two-point segments scored by the cost
+    model's :func:`~rp2b.kernels.batch_polyline_eval_bp`, -(|B - goal| + cost) (the norm's sum of
+    squares, then its root) and the floor (a NaN stays NaN, as with ``np.maximum``)."""
+    n = miss.shape[0]
+    vals = np.full(n, goal_reward)
+    mv = np.empty(n, np.int64)
+    k = 0
+    for i in range(n):
+        cx = miss[i, 0] + steps[miss[i, 2], 0]
+        cy = miss[i, 1] + steps[miss[i, 2], 1]
+        if not (cx == goal[0] and cy == goal[1]):
+            mv[k] = i
+            k += 1
+    if k == 0:
+        return vals, 0
+    Q = np.empty((k, 2, 2))
+    for j in range(k):
+        i = mv[j]
+        Q[j, 0, 0] = origin[0] + float(miss[i, 0]) * res
+        Q[j, 0, 1] = origin[1] + float(miss[i, 1]) * res
+        Q[j, 1, 0] = origin[0] + float(miss[i, 0] + steps[miss[i, 2], 0]) * res
+        Q[j, 1, 1] = origin[1] + float(miss[i, 1] + steps[miss[i, 2], 1]) * res
+    cost = np.empty(k)
+    length = np.empty(k)
+    viol = np.empty(k)
+    batch_polyline_eval_bp(Q, circles, rects, geom, boxes, rx, ry, beta, inv_nobst, cost, length, viol)
+    for j in range(k):
+        dx = Q[j, 1, 0] - goal_xy[0]
+        dy = Q[j, 1, 1] - goal_xy[1]
+        v = -(math.sqrt(dx * dx + dy * dy) + cost[j])
+        vals[mv[j]] = floor if v < floor else v
+    return vals, k
+
+
 class RewardTable:
     """Rewards of one-cell moves, tabulated per map: r(s, a) depends only on the cell and the action.
 
@@ -597,7 +641,23 @@ class RewardTable:
             store_rewards_packed(self.R, miss, self._values(miss), T)
 
     def _values(self, miss) -> np.ndarray:
-        """Rewards of the pairs ``miss`` (rows ix, iy, a): goal moves, or one reward query each."""
+        """Rewards of the pairs ``miss`` (rows ix, iy, a): goal moves, or one reward query each
+        (one compiled call, :func:`pair_rewards`, on a map problem whose queries are not charged)."""
+        w = self.world
+        p = self.problem
+        if not p.charge_reward_queries and type(p.cost_model) is CostModel:
+            cm = p.cost_model
+            vals, k = pair_rewards(np.ascontiguousarray(miss, np.int64), w.steps, w.goal, w.origin, w.res,
+                                   w.goal_xy, w.goal_reward, w.reward_floor, cm.circles, cm.rects, *cm._bp,
+                                   cm.beta, cm.inv_nobst)
+            p.reward_queries += k
+            self.queried += k
+            return vals
+        return self._values_numpy(miss)
+
+    def _values_numpy(self, miss) -> np.ndarray:
+        """:meth:`_values` through the problem's ``segment_costs`` (any cost model; charged queries
+        consume the budget and may end it part way)."""
         w = self.world
         c0 = miss[:, :2]
         c1 = c0 + w.steps[miss[:, 2]]

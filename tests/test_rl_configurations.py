@@ -414,3 +414,32 @@ def test_cell_network_training_step_is_the_per_entry_pass_bit_for_bit():
     for m_, w_ in zip(mine, want):
         assert np.array_equal(m_, w_)
     assert (P[0][rows] + P[1] <= 0.0).any()            # the batch has inactive first-layer units
+
+
+@pytest.mark.parametrize("map_id", [f"M{i}" for i in range(1, 51)])
+def test_compiled_pair_rewards_equal_the_numpy_queries(map_id):
+    """RewardTable._values' compiled form (pair_rewards) gives the NumPy form's rewards bit for bit
+    and counts the same reward queries, on every (cell, action) pair of a sample of each map's
+    cells, the cells next to the goal (moves into it: no query) and the map's corners included."""
+    m = get_map(map_id)
+    p = Problem.for_map(m, budget_scale=0.01)
+    w = GridWorld(m, 0.15, 8, 1000.0, -200.0, -1000.0)
+    w.bind(p)
+    rng = np.random.default_rng(int(map_id[1:]))
+    cells = rng.integers(0, [w.nx, w.ny], size=(60, 2))
+    near_goal = w.goal + np.array([[dx, dy] for dx in (-1, 0, 1) for dy in (-1, 0, 1)])
+    corners = np.array([[0, 0], [w.nx - 1, 0], [0, w.ny - 1], [w.nx - 1, w.ny - 1]])
+    cells = np.concatenate([cells, near_goal, corners])
+    miss = np.array([(cx, cy, a) for cx, cy in cells for a in range(w.n_actions)], np.int64)
+    a, b = RewardTable(w, p), RewardTable(w, p)
+    q0 = p.reward_queries
+    fast = a._values(miss)
+    q1 = p.reward_queries
+    slow = b._values_numpy(miss)
+    q2 = p.reward_queries
+    assert np.array_equal(fast, slow) and fast.dtype == slow.dtype
+    assert q1 - q0 == q2 - q1 == a.queried == b.queried
+    into_goal = np.all(miss[:, :2] + w.steps[miss[:, 2]] == w.goal, axis=1)
+    assert into_goal.any() and np.all(fast[into_goal] == w.goal_reward)
+    assert a.queried == int((~into_goal).sum())
+    assert a._values(miss[:0]).shape == (0,)
