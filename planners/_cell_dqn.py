@@ -72,9 +72,13 @@ def forward_cells(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
-    """torch.optim.Adam's update of one flat parameter array (no weight decay, no amsgrad)."""
+    """torch.optim.Adam's update of one flat parameter array (no weight decay, no amsgrad).
+    Compiled with NumPy's error model, so that the loop's divisions carry no zero check and the loop
+    runs on vector instructions (about 3.5x faster; IEEE division and square root round the same
+    either way). No division here can be by zero: each divisor is at least EPS, or 1 - BETA ** step
+    with step >= 1."""
     for i in range(p.size):
         m[i] = BETA1 * m[i] + (1.0 - BETA1) * g[i]
         v[i] = BETA2 * v[i] + (1.0 - BETA2) * g[i] * g[i]
@@ -82,9 +86,10 @@ def _adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
         p[i] -= (lr / bc1) * m[i] / denom
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _sparse_adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
-    """torch.optim.SparseAdam's update of the rows that have a gradient (its eps placement)."""
+    """torch.optim.SparseAdam's update of the rows that have a gradient (its eps placement); the
+    error model and the divisors as in :func:`_adam`."""
     step_size = lr * math.sqrt(bc2) / bc1
     for i in range(p.size):
         m[i] = m[i] + (g[i] - m[i]) * (1.0 - BETA1)

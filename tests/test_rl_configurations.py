@@ -443,3 +443,33 @@ def test_compiled_pair_rewards_equal_the_numpy_queries(map_id):
     assert into_goal.any() and np.all(fast[into_goal] == w.goal_reward)
     assert a.queried == int((~into_goal).sum())
     assert a._values(miss[:0]).shape == (0,)
+
+
+def test_adam_updates_equal_their_elementwise_formulas_bit_for_bit():
+    """The compiled Adam and SparseAdam updates (vector instructions, NumPy's error model) give the
+    bits of the same formulas in NumPy's elementwise arithmetic, over several steps, with zero
+    gradients (zero second moments: the divisor is EPS alone) among them."""
+    from planners._cell_dqn import BETA1, BETA2, EPS, _adam, _sparse_adam
+    rng = np.random.default_rng(7)
+    n = 1037                                  # not a multiple of the vector width
+    p, m, v = rng.standard_normal(n), np.zeros(n), np.zeros(n)
+    ps, ms, vs = p.copy(), m.copy(), v.copy()
+    q, mq, vq = p.copy(), m.copy(), v.copy()
+    qs, mqs, vqs = p.copy(), m.copy(), v.copy()
+    lr = 3e-3
+    for step in range(1, 6):
+        g = rng.standard_normal(n) * 10.0 ** rng.integers(-6, 3, n)
+        g[rng.random(n) < 0.2] = 0.0
+        if step == 1:
+            g[:50] = 0.0
+        bc1, bc2 = 1.0 - BETA1 ** step, 1.0 - BETA2 ** step
+        _adam(p, g, m, v, lr, bc1, bc2)
+        mq[:] = BETA1 * mq + (1.0 - BETA1) * g
+        vq[:] = BETA2 * vq + (1.0 - BETA2) * g * g
+        q -= (lr / bc1) * mq / (np.sqrt(vq) / np.sqrt(bc2) + EPS)
+        _sparse_adam(ps, g, ms, vs, lr, bc1, bc2)
+        mqs[:] = mqs + (g - mqs) * (1.0 - BETA1)
+        vqs[:] = vqs + (g * g - vqs) * (1.0 - BETA2)
+        qs -= (lr * np.sqrt(bc2) / bc1) * mqs / (np.sqrt(vqs) + EPS)
+        assert np.array_equal(p, q) and np.array_equal(m, mq) and np.array_equal(v, vq)
+        assert np.array_equal(ps, qs) and np.array_equal(ms, mqs) and np.array_equal(vs, vqs)
