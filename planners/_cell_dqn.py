@@ -369,13 +369,15 @@ def _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G):  # pragma: 
 
 
 @numba.njit(cache=True)
-def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos, held, size):  # pragma: no cover
+def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos, held, size,
+                  mark=True):  # pragma: no cover - compiled
     """:meth:`CellDQN.remember` of the chain rows pool[start[i]:start[i] + count[i]] (columns sx,
     sy, a, s2x, s2y, done, r, G), i in order, without gathering them first: every move is marked
-    experienced, the last ``capacity`` of them are written from ``pos`` on (ring buffer);
-    the return G is stored with ``returns``, else NaN. ``held`` (ny * nx, n_a) counts the
+    experienced (with ``mark``), the last ``capacity`` of them are written from ``pos`` on (ring
+    buffer); the return G is stored with ``returns``, else NaN. ``held`` (ny * nx, n_a) counts the
     memory's entries per (cell, action): an overwritten entry (slot below ``size``, the number
-    held before the call) is taken off, a written one added. Returns the number of moves."""
+    held before the call) is taken off, a written one added. Without ``mark`` the moves that are
+    not written are not visited at all (the writes are the same). Returns the number of moves."""
     cap = S.size
     n = 0
     for i in range(start.size):
@@ -384,17 +386,23 @@ def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experience
     t = 0
     k = 0
     for i in range(start.size):
-        for u in range(start[i], start[i] + count[i]):
-            row = int(pool[u, 1]) * nx + int(pool[u, 0])
-            a = int(pool[u, 2])
-            experienced[row, a] = True
-            if t >= skip:
-                w = (pos + k) % cap
-                if w < size:
-                    held[S[w], A[w]] -= 1
-                held[row, a] += 1
-                _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G)
-                k += 1
+        c = count[i]
+        if not mark and t + c <= skip:      # a chain wholly before the written tail
+            t += c
+            continue
+        for u in range(start[i], start[i] + c):
+            if mark or t >= skip:
+                row = int(pool[u, 1]) * nx + int(pool[u, 0])
+                a = int(pool[u, 2])
+                if mark:
+                    experienced[row, a] = True
+                if t >= skip:
+                    w = (pos + k) % cap
+                    if w < size:
+                        held[S[w], A[w]] -= 1
+                    held[row, a] += 1
+                    _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G)
+                    k += 1
             t += 1
     return n
 
@@ -405,10 +413,14 @@ class CellDQN:
 
     def __init__(self, world, rng: np.random.Generator, gamma: float, memory: int, batch: int, n_freq: int,
                  lr: float, hidden: tuple[int, int], value_scale: float, q0: float, untried_target: bool,
-                 known: str = "experienced"):
+                 known: str = "experienced", track_experienced: bool = True):
         # the values are DQSMODE's settings, checked there (choices and check()): one source
         self.world = world
         self.known = known
+        # the (cell, action) pairs ever taken are kept where they count as the tried actions
+        # (known = "experienced") or go into a saved model; otherwise nothing reads them, and
+        # they are not kept (storing a chain then visits only the moves the memory takes)
+        self.track_experienced = bool(track_experienced) or known == "experienced"
         self.gamma, self.batch, self.n_freq, self.lr = float(gamma), int(batch), int(n_freq), float(lr)
         self.value_scale = float(value_scale)
         self.q0s = float(q0) / self.value_scale
@@ -469,7 +481,8 @@ class CellDQN:
         """:meth:`remember` of the chain rows of a :class:`~planners._cell_chains.ChainCache` pool
         (the rows of individual i at pool[start[i]:start[i] + count[i]]), in one compiled pass."""
         n = int(remember_pool(pool, start, count, self.world.nx, bool(returns), self.S, self.A, self.R, self.S2,
-                              self.D, self.G, self.experienced, self.pos, self.held, self.size))
+                              self.D, self.G, self.experienced, self.pos, self.held, self.size,
+                              self.track_experienced))
         k = min(n, self.capacity)
         self.written += k
         self.pos = int((self.pos + k) % self.capacity)

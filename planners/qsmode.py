@@ -381,7 +381,7 @@ class DQSMODE(QSMODE):
             from ._cell_dqn import CellDQN
             return CellDQN(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
                            s["learning_rate"], hidden or (32, 32), scale, self._q0(), bool(s["dqn_untried_target"]),
-                           known=s["dqn_known"])
+                           known=s["dqn_known"], track_experienced=bool(s["save_model_path"]))
         from ._dqn import DQNAgent
         return DQNAgent(self.world, rng, s["gamma"], s["replay_memory"], s["batch_size"], s["n_freq"],
                         s["learning_rate"], hidden=hidden,

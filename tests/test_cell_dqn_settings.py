@@ -217,3 +217,30 @@ def test_a_bad_combination_fails_when_the_planner_is_built_and_before_any_job():
     cfg["planner_settings"] = {"DQSMODE": {"dqn_input": "xy"}}
     with pytest.raises(ConfigError, match=r"planner_settings\.DQSMODE.*dqn_known"):
         resolve(cfg)
+
+
+def test_replay_memory_writes_are_the_same_without_tracking_the_experienced_pairs():
+    """With ``track_experienced`` off (known = "replay" and no saved model) storing chains visits
+    only the moves the memory takes: the memory, its write position and its held counts are those
+    of the tracking agent after every call (calls shorter and longer than the memory, one chain
+    wholly before the written tail among them), and the experienced pairs stay unmarked."""
+    w = _world()
+    a = _agent(w, memory=60, known="replay")
+    b = _agent(w, memory=60, known="replay", track_experienced=False)
+    assert a.track_experienced and not b.track_experienced
+    assert _agent(w, known="experienced", track_experienced=False).track_experienced   # needed there
+    rng = np.random.default_rng(5)
+    for n_chains in (1, 3, 9, 2, 14, 5):
+        counts = rng.integers(1, 40, n_chains)
+        pool = np.empty((int(counts.sum()) + 7, 8))
+        s, act, r, s2, done, G = _moves(w, rng, len(pool), n_cells=200)
+        pool[:, 0:2], pool[:, 2], pool[:, 3:5], pool[:, 5], pool[:, 6], pool[:, 7] = s, act, s2, done, r, G
+        start = np.concatenate([[3], 3 + np.cumsum(counts)[:-1]]).astype(np.int64)
+        order = rng.permutation(n_chains)                    # chains stored out of pool order
+        for ag in (a, b):
+            assert ag.remember_chains(pool, start[order], counts[order].astype(np.int64), True) == counts.sum()
+        for k in ("S", "A", "R", "S2", "D", "G", "held"):
+            assert np.array_equal(getattr(a, k), getattr(b, k), equal_nan=k in ("R", "G")), k
+        assert (a.pos, a.size, a.written) == (b.pos, b.size, b.written)
+    assert a.experienced.any() and not b.experienced.any()
+    assert np.array_equal(a.held, _held_by_memory(a))
