@@ -573,26 +573,25 @@ def pair_rewards(miss, steps, goal, origin, res, goal_xy, goal_reward, floor, ci
     n = miss.shape[0]
     vals = np.full(n, goal_reward)
     mv = np.empty(n, np.int64)
+    Q = np.empty((n, 2, 2))
     k = 0
     for i in range(n):
         cx = miss[i, 0] + steps[miss[i, 2], 0]
         cy = miss[i, 1] + steps[miss[i, 2], 1]
-        if not (cx == goal[0] and cy == goal[1]):
-            mv[k] = i
-            k += 1
+        if cx == goal[0] and cy == goal[1]:
+            continue
+        mv[k] = i
+        Q[k, 0, 0] = origin[0] + float(miss[i, 0]) * res
+        Q[k, 0, 1] = origin[1] + float(miss[i, 1]) * res
+        Q[k, 1, 0] = origin[0] + float(cx) * res
+        Q[k, 1, 1] = origin[1] + float(cy) * res
+        k += 1
     if k == 0:
         return vals, 0
-    Q = np.empty((k, 2, 2))
-    for j in range(k):
-        i = mv[j]
-        Q[j, 0, 0] = origin[0] + float(miss[i, 0]) * res
-        Q[j, 0, 1] = origin[1] + float(miss[i, 1]) * res
-        Q[j, 1, 0] = origin[0] + float(miss[i, 0] + steps[miss[i, 2], 0]) * res
-        Q[j, 1, 1] = origin[1] + float(miss[i, 1] + steps[miss[i, 2], 1]) * res
     cost = np.empty(k)
     length = np.empty(k)
     viol = np.empty(k)
-    batch_polyline_eval_bp(Q, circles, rects, geom, boxes, rx, ry, beta, inv_nobst, cost, length, viol)
+    batch_polyline_eval_bp(Q[:k], circles, rects, geom, boxes, rx, ry, beta, inv_nobst, cost, length, viol)
     for j in range(k):
         dx = Q[j, 1, 0] - goal_xy[0]
         dy = Q[j, 1, 1] - goal_xy[1]

@@ -28,6 +28,7 @@ import numpy as np
 
 __all__ = ["minimize_slsqp", "compiled_step_available"]
 
+
 @cache
 def _slsqp_step():
     """SciPy's compiled SLSQP step (None where this SciPy has none), imported on the first local
