@@ -36,6 +36,7 @@ import numpy as np
 
 from rp2b.rng_handle import choice_without_replacement, generator_of, rng_handle
 
+from .npzfile import save_npz
 from .rollout import dense_skip, greedy_rollout_net, relu
 
 __all__ = ["CellDQN", "train_kernel", "train_batch", "forward_cells"]
@@ -542,7 +543,7 @@ class CellDQN:
         for k in self._ARRAYS:
             d[k] = getattr(self, k)
         with open(path, "wb") as fh:  # keep the exact file name (no added .npz)
-            np.savez_compressed(fh, **d)
+            save_npz(fh, d)
 
     def load(self, path: str) -> None:
         d = np.load(path, allow_pickle=False)

@@ -28,6 +28,7 @@ from rp2b.registry import register, register_variant
 from ._cell_chains import ChainCache, RewardTable, polyline_lengths, unstored_ids
 from .mode import MODE
 from .gridworld import GridWorld, gather_cached, scatter_rows, valid_transitions
+from .npzfile import save_npz
 from .qtable import QTable
 
 __all__ = ["QSMODE", "DQSMODE", "RL_LITERAL", "RL_LEARNING", "RL_SETTINGS", "DQN_LITERAL", "DQN_LEARNING",
@@ -293,9 +294,9 @@ class QSMODE(MODE):
         free = (w.occ & ~self.blocked) if self.blocked is not None else np.zeros_like(w.occ)
         rewards = self.table.R if self.table is not None else np.full((w.ny, w.nx, w.n_actions), np.nan)
         with open(path, "wb") as fh:  # keep the exact file name
-            np.savez_compressed(fh, kind=np.array("rl_experience"), free=free, rewards=rewards,
-                                resolution=np.array(w.res), n_actions=np.array(w.n_actions),
-                                map_id=np.array(w.map.id))
+            save_npz(fh, {"kind": np.array("rl_experience"), "free": free, "rewards": rewards,
+                          "resolution": np.array(w.res), "n_actions": np.array(w.n_actions),
+                          "map_id": np.array(w.map.id)})
 
     def _load_experience(self, path: str) -> None:
         w = self.world

@@ -7,6 +7,7 @@ import numba
 import numpy as np
 
 from .gridworld import GridWorld
+from .npzfile import save_npz
 
 __all__ = ["QTable", "q_updates"]
 
@@ -56,9 +57,9 @@ class QTable:
     def save(self, path: str) -> None:
         w = self.world
         with open(path, "wb") as fh:  # keep the exact file name (no added .npz)
-            np.savez_compressed(fh, kind=np.array("qtable"), q=self.Q, origin=w.origin,
-                                resolution=np.array(w.res), n_actions=np.array(w.n_actions),
-                                map_id=np.array(w.map.id))
+            save_npz(fh, {"kind": np.array("qtable"), "q": self.Q, "origin": w.origin,
+                          "resolution": np.array(w.res), "n_actions": np.array(w.n_actions),
+                          "map_id": np.array(w.map.id)})
 
     def load(self, path: str) -> None:
         d = np.load(path, allow_pickle=False)
