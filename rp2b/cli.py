@@ -323,6 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="measure the CPU seconds of a job process's start-up here and use them")
     sp.add_argument("--write-times", metavar="OUT", help="write a per-run time table instead")
     sp.add_argument("--from", dest="source", metavar="RUNS.parquet", help="with --write-times: the runs")
+    sp.add_argument("--cpu-kind", metavar="KIND", help="with --write-times: the CPU kind the runs were made on "
+                    "(default this machine's; e.g. x86-64-v4-amd for runs taken from an archive made there)")
     sp.add_argument("--note", help="with --write-times or --measure-times: the machine or circumstances, "
                                    "for the header")
     sp.add_argument("--measure-times", metavar="OUT",

@@ -7,7 +7,8 @@ experiment's runs; its header says which experiment, commit and machine). An exp
 work is, over its jobs, the sum of (runs still to do) x (that time), scaled by the budget for
 the waypoint planners (a run's work grows with its evaluations; the classical planners' does not),
 plus a process start-up per job. A configuration of a planner (the rl study's, the sensitivity
-study's settings) counts at its planner's time; a warm-start pair at twice it. A (planner, map)
+study's settings) counts at its planner's time, a fidelity reading at its own where the table has
+it; a warm-start pair at twice it. A (planner, map)
 the table lacks counts at the median time of the planners it has on that map, and is reported.
 
 A job whose runs are another job's (:attr:`rp2b.pipeline.Job.same_as`: the sensitivity cell at
@@ -19,7 +20,7 @@ Runs already recorded under the experiment's results (``results/<name>/runs/``) 
 a resumed experiment says what is left.
 
     python -m rp2b estimate config/paper.yaml [--cores 2] [--times FILE] [--results DIR] [--host-speed]
-    python -m rp2b estimate --write-times rp2b/data/run_times.csv --from results/paper/runs.parquet
+    python -m rp2b estimate --write-times rp2b/data/run_times.csv --from results/paper/runs.parquet [--cpu-kind KIND]
     python -m rp2b estimate config/paper.yaml --measure-times rp2b/data/run_times.csv [--parallel 2]
 
 ``--measure-times`` makes the table on this machine without running the experiment: one run of
@@ -47,6 +48,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -249,7 +251,9 @@ def _hours(s: float) -> str:
 def times_from_runs(runs: pd.DataFrame) -> pd.DataFrame:
     """Mean wall seconds per run at the full budget of each (planner, map) in a tidy run table: the
     main study's runs, the rl study's for planners that run only there (the literal variants), and
-    the sensitivity study's for a planner with no other runs yet (a partial experiment);
+    the sensitivity study's for a planner with no other runs yet (a partial experiment); and of each
+    (reading, map) of the fidelity study, under the reading's name (``CMAES-step-0.3m-no-restart``:
+    a reading's run may take another time than its planner's, this one 0.63x CMAES's);
     times at a fraction of the budget are scaled up to the full budget for the waypoint planners."""
     from .registry import REGISTRY, load_all
     load_all()
@@ -259,11 +263,13 @@ def times_from_runs(runs: pd.DataFrame) -> pd.DataFrame:
     extra = d[(d["study"] == "rl") & ~d["planner"].isin(have) & (d["variant"] == d["planner"])]
     # a planner of the sensitivity study (DQSMODE) before its main-study runs exist: its variants' runs
     sens = d[(d["study"] == "sensitivity") & ~d["planner"].isin(have | set(extra["planner"]))]
-    d = pd.concat([main, extra, sens])
+    readings = d[(d["study"] == "fidelity") & (d["variant"].fillna("") != "") & (d["variant"] != d["planner"])]
+    d = pd.concat([main, extra, sens, readings])
     scale = d["budget_scale"].where(d["budget_scale"] > 0, 1.0)
     kind = d["planner"].map(lambda p: REGISTRY[p].kind if p in REGISTRY else "waypoint")
     secs = np.where(kind == "waypoint", d["wall_time"] / scale, d["wall_time"])
-    t = pd.DataFrame({"planner": d["planner"], "map": d["map"], "seconds": secs})
+    name = np.where(d["study"] == "fidelity", d["variant"], d["planner"])
+    t = pd.DataFrame({"planner": name, "map": d["map"], "seconds": secs})
     out = t.groupby(["planner", "map"]).agg(seconds=("seconds", "mean"), runs=("seconds", "size")).reset_index()
     return out
 
@@ -400,7 +406,10 @@ def estimate(exp: Experiment, times: pd.DataFrame, *, results: str | Path | None
         left = max(0.0, (total - max(done, taken)) / total) if total else 0.0
         w = 0.0
         for m in job.maps:
-            s = per.get((job.planner, m))
+            # a fidelity reading at its own time where the table has it (times_from_runs)
+            s = per.get((job.variant, m)) if job.study == "fidelity" else None
+            if s is None:
+                s = per.get((job.planner, m))
             if s is None or not math.isfinite(s):
                 missing.add((job.planner, m))
                 s = by_map.get(m, fallback)
@@ -485,15 +494,20 @@ def main(args) -> int:
         if not args.source:
             print("error: --write-times needs --from RUNS.parquet (a finished experiment's tidy table)")
             return 2
+        kind = getattr(args, "cpu_kind", None)
+        if kind is not None and not re.fullmatch(r"[a-z0-9][a-z0-9_.-]*", kind):
+            print(f"error: --cpu-kind: expected a CPU kind such as x86-64-v3 or x86-64-v4-amd, got {kind!r}")
+            return 2
         runs = pd.read_parquet(args.source)
         t = times_from_runs(runs)
         exp = str(runs["experiment"].iloc[0]) if len(runs) else "?"
         from .fingerprint import cpu_kind
         from .runner import software_versions
-        src = (f"cpu_kind: {cpu_kind()}\n"
+        src = (f"cpu_kind: {kind or cpu_kind()}\n"
                f"Mean wall seconds of one run at the full budget, per (planner, map), from {args.source}\n"
                f"(experiment {exp}: {int(t['runs'].sum())} runs; {args.note or 'this machine'}).\n"
-               f"Made with: python -m rp2b estimate --write-times {args.write_times} --from {args.source}\n"
+               f"Made with: python -m rp2b estimate --write-times {args.write_times} --from {args.source}"
+               f"{' --cpu-kind ' + kind if kind else ''}\n"
                f"Software: {', '.join(f'{k} {v}' for k, v in sorted(software_versions().items()))}")
         write_times(t, args.write_times, src)
         print(f"{args.write_times}: {len(t)} planner-map times from {int(t['runs'].sum())} runs")

@@ -98,6 +98,45 @@ def test_times_table_round_trip_and_from_runs(tmp_path):
         load_times(tmp_path / "bad.csv")
 
 
+def test_a_fidelity_reading_counts_at_its_own_time_where_the_table_has_it():
+    runs = pd.DataFrame({"planner": ["CMAES", "CMAES", "CMAES"], "map": ["M1", "M1", "M2"],
+                         "study": ["main", "fidelity", "fidelity"],
+                         "variant": ["", "CMAES-step-0.3m-no-restart", "CMAES-step-0.3m-no-restart"],
+                         "status": "ok", "wall_time": [2.0, 1.5, 0.5], "budget_scale": 1.0})
+    t = times_from_runs(runs)
+    got = dict(zip(zip(t["planner"], t["map"]), t["seconds"]))
+    assert got == {("CMAES", "M1"): 2.0, ("CMAES-step-0.3m-no-restart", "M1"): 1.5,
+                   ("CMAES-step-0.3m-no-restart", "M2"): 0.5}
+    exp = _exp(planners=["CMAES"], maps=["M1", "M2"], runs=2, budget_scale=1.0,
+               studies={"fidelity": {"enabled": True, "readings": ["CMAES-step-0.3m-no-restart"]}})
+    times = pd.concat([t, pd.DataFrame({"planner": ["CMAES"], "map": ["M2"], "seconds": [4.0]})])
+    e = estimate(exp, times, startup_s=0.0)
+    assert e.work_s["main"] == pytest.approx(2 * (2.0 + 4.0))
+    assert e.work_s["fidelity"] == pytest.approx(2 * (1.5 + 0.5)) and not e.missing
+    # a reading the table lacks counts at its planner's time
+    e = estimate(exp, times[~times["planner"].str.startswith("CMAES-")], startup_s=0.0)
+    assert e.work_s["fidelity"] == pytest.approx(2 * (2.0 + 4.0)) and not e.missing
+
+
+def test_a_table_written_from_runs_names_the_cpu_kind_they_were_made_on(tmp_path):
+    from rp2b.estimate import table_cpu_kind
+    from rp2b.fingerprint import cpu_kind
+    runs = pd.DataFrame({"experiment": "x", "planner": ["DE", "DE"], "map": ["M1", "M2"], "study": "main",
+                         "variant": "", "status": "ok", "wall_time": [1.0, 2.0], "budget_scale": 1.0})
+    runs.to_parquet(tmp_path / "runs.parquet")
+    cmd = [sys.executable, "-m", "rp2b", "estimate", "--write-times", str(tmp_path / "t.csv"),
+           "--from", str(tmp_path / "runs.parquet")]
+    r = subprocess.run(cmd + ["--cpu-kind", "x86-64-v4-amd"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert table_cpu_kind(tmp_path / "t.csv") == "x86-64-v4-amd"
+    back, _ = load_times(tmp_path / "t.csv")
+    assert back["seconds"].tolist() == [1.0, 2.0]
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)      # default: this machine's kind
+    assert r.returncode == 0 and table_cpu_kind(tmp_path / "t.csv") == cpu_kind()
+    r = subprocess.run(cmd + ["--cpu-kind", "AVX 512!"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "--cpu-kind: expected a CPU kind" in r.stdout
+
+
 def test_the_command_prints_jobs_and_time(tmp_path):
     cfg = tmp_path / "config" / "e.yaml"
     cfg.parent.mkdir()
