@@ -542,8 +542,7 @@ class CellDQN:
                 d[f"{name}{i}"] = x
         for k in self._ARRAYS:
             d[k] = getattr(self, k)
-        with open(path, "wb") as fh:  # keep the exact file name (no added .npz)
-            save_npz(fh, d)
+        save_npz(path, d)
 
     def load(self, path: str) -> None:
         d = np.load(path, allow_pickle=False)

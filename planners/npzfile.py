@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import zipfile
 import zlib
+from pathlib import Path
 from typing import BinaryIO
 
 import numpy as np
@@ -33,9 +34,10 @@ def _deflates(a: np.ndarray) -> bool:
     return len(zlib.compress(sample, 1)) < DEFLATE_BELOW * len(sample)
 
 
-def save_npz(fh: BinaryIO, arrays: dict[str, np.ndarray]) -> None:
-    """Write ``arrays`` to the open binary file ``fh`` as an ``.npz`` archive (see the module)."""
-    with zipfile.ZipFile(fh, mode="w", allowZip64=True) as zf:
+def save_npz(file: str | Path | BinaryIO, arrays: dict[str, np.ndarray]) -> None:
+    """Write ``arrays`` as an ``.npz`` archive (see the module) to ``file``: a path, used as given
+    (no ``.npz`` added, unlike ``np.savez``), or an open binary file."""
+    with zipfile.ZipFile(file, mode="w", allowZip64=True) as zf:
         for name, value in arrays.items():
             a = np.asanyarray(value)
             info = zipfile.ZipInfo(name + ".npy", date_time=_DATE)

@@ -293,10 +293,9 @@ class QSMODE(MODE):
         w = self.world
         free = (w.occ & ~self.blocked) if self.blocked is not None else np.zeros_like(w.occ)
         rewards = self.table.R if self.table is not None else np.full((w.ny, w.nx, w.n_actions), np.nan)
-        with open(path, "wb") as fh:  # keep the exact file name
-            save_npz(fh, {"kind": np.array("rl_experience"), "free": free, "rewards": rewards,
-                          "resolution": np.array(w.res), "n_actions": np.array(w.n_actions),
-                          "map_id": np.array(w.map.id)})
+        save_npz(path, {"kind": np.array("rl_experience"), "free": free, "rewards": rewards,
+                        "resolution": np.array(w.res), "n_actions": np.array(w.n_actions),
+                        "map_id": np.array(w.map.id)})
 
     def _load_experience(self, path: str) -> None:
         w = self.world

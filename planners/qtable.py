@@ -56,10 +56,9 @@ class QTable:
     # warm start ---------------------------------------------------------------
     def save(self, path: str) -> None:
         w = self.world
-        with open(path, "wb") as fh:  # keep the exact file name (no added .npz)
-            save_npz(fh, {"kind": np.array("qtable"), "q": self.Q, "origin": w.origin,
-                          "resolution": np.array(w.res), "n_actions": np.array(w.n_actions),
-                          "map_id": np.array(w.map.id)})
+        save_npz(path, {"kind": np.array("qtable"), "q": self.Q, "origin": w.origin,
+                        "resolution": np.array(w.res), "n_actions": np.array(w.n_actions),
+                        "map_id": np.array(w.map.id)})
 
     def load(self, path: str) -> None:
         d = np.load(path, allow_pickle=False)

@@ -38,6 +38,12 @@ def test_deflates_only_what_shrinks():
     assert kinds["kind.npy"] == zipfile.ZIP_DEFLATED       # small members always deflated
 
 
+def test_a_path_is_written_as_given(tmp_path):
+    save_npz(tmp_path / "model_run0", _arrays())
+    assert [p.name for p in tmp_path.iterdir()] == ["model_run0"]     # no ".npz" added
+    assert np.array_equal(np.load(tmp_path / "model_run0")["P0"], _arrays()["P0"])
+
+
 def test_equal_arrays_give_equal_files():
     one, two = io.BytesIO(), io.BytesIO()
     save_npz(one, _arrays())
