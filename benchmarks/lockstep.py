@@ -12,7 +12,9 @@ each version, their ratio (this checkout / the baseline), and whether every run'
 evaluation count are identical; exit 1 if any is not.
 
 Run: ``python -m rp2b bench --suite lockstep --baseline DIR [--planners DQSMODE,QSMODE,MODE,DE]
-[--maps M1,M2] [--seed 0] [--budget-scale 1]`` (the default maps: all 50, at the full budget).
+[--maps M1,M2] [--seed 0] [--budget-scale 1] [--baseline-python PY]`` (the default maps: all 50, at
+the full budget). ``--baseline-python`` runs the baseline's worker on another interpreter (another
+venv's ``python``), so that two Python builds can be compared on the same code.
 Each planner first does one short run on M3 in both workers (imports and compiled kernels; a
 baseline checkout's numba cache is built on its first use), which is not counted.
 """
@@ -48,10 +50,10 @@ def worker(stream_in=sys.stdin, stream_out=sys.stdout) -> None:
         stream_out.flush()
 
 
-def _start(root: Path) -> subprocess.Popen:
+def _start(root: Path, python: str | None = None) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(root), OMP_NUM_THREADS="1")
     code = "import sys; sys.path.insert(0, sys.argv[1]); from benchmarks.lockstep import worker; worker()"
-    return subprocess.Popen([sys.executable, "-c", code, str(root)], stdin=subprocess.PIPE,
+    return subprocess.Popen([python or sys.executable, "-c", code, str(root)], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, text=True, env=env, cwd=str(root))
 
 
@@ -74,7 +76,7 @@ def _pin(a: subprocess.Popen, b: subprocess.Popen, i: int) -> None:
 
 
 def lockstep(baseline: str | Path, planners, maps, *, seed: int = 0, budget_scale: float = 1.0,
-             here: str | Path | None = None, log=print) -> dict:
+             here: str | Path | None = None, baseline_python: str | None = None, log=print) -> dict:
     """{planner: {"here": CPU s, "baseline": CPU s, "ratio": here / baseline, "identical": bool,
     "runs": n}} of the runs (planner, map, seed) made by both versions in lockstep."""
     here = Path(here) if here is not None else Path(__file__).resolve().parents[1]
@@ -82,7 +84,9 @@ def lockstep(baseline: str | Path, planners, maps, *, seed: int = 0, budget_scal
     for root in (here, base):
         if not (root / "rp2b" / "runner.py").is_file():
             raise FileNotFoundError(f"{root}: not a checkout of this project (no rp2b/runner.py)")
-    a, b = _start(here), _start(base)
+    if baseline_python is not None and not Path(baseline_python).is_file():
+        raise FileNotFoundError(f"{baseline_python}: no such interpreter (--baseline-python)")
+    a, b = _start(here), _start(base, baseline_python)
     out = {}
     try:
         for p in planners:
@@ -123,13 +127,18 @@ def main(argv=None) -> int:
     ap.add_argument("--maps", default="", help="comma-separated maps (default: all 50)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--budget-scale", type=float, default=1.0)
+    ap.add_argument("--baseline-python", default=None,
+                    help="the interpreter of the baseline's worker (default: this one), e.g. another "
+                         "venv's python, to compare two Python builds on the same code")
     args = ap.parse_args(argv)
     maps = [m for m in args.maps.split(",") if m] or [f"M{i}" for i in range(1, 51)]
-    print(f"lockstep: this checkout against {args.baseline}, {len(maps)} maps, seed {args.seed}, budget "
+    py = f" ({args.baseline_python} against {sys.executable})" if args.baseline_python else ""
+    print(f"lockstep: this checkout against {args.baseline}{py}, {len(maps)} maps, seed {args.seed}, budget "
           f"x{args.budget_scale:g}; ratio = this checkout's CPU / the baseline's", flush=True)
     try:
         res = lockstep(args.baseline, [p for p in args.planners.split(",") if p], maps, seed=args.seed,
-                       budget_scale=args.budget_scale, log=lambda line: print(line, flush=True))
+                       budget_scale=args.budget_scale, baseline_python=args.baseline_python,
+                       log=lambda line: print(line, flush=True))
     except (FileNotFoundError, RuntimeError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

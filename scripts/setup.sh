@@ -3,8 +3,13 @@
 # second call only checks that everything is installed.
 #
 # Python: 3.11, 3.12 or 3.13. PYTHON=python3.13 (a command or a path) chooses
-# one; otherwise the newest supported one found on PATH is taken. An existing
-# .venv of another Python is kept unless PYTHON names a different one.
+# one; otherwise the newest supported version found is taken, and of that
+# version the operating system's own interpreter (/usr/bin/pythonX.Y) before
+# the one on PATH: a distribution's build is optimised with profile-guided
+# optimisation and link-time optimisation, which pyenv's default build is not,
+# and it runs the experiments about 5 % faster with the same results
+# (docs/speed.md, "The interpreter"). An existing .venv of another Python is
+# kept unless PYTHON names a different one.
 #
 # torch is pinned as 2.13.0, which a CPU-only build (2.13.0+cpu) also
 # satisfies; README.md says how to get one (PIP_EXTRA_INDEX_URL).
@@ -16,6 +21,8 @@ cd "$(dirname "$0")/.."
 SUPPORTED="3.11 3.12 3.13"
 
 version_of() { "$1" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null; }
+# a venv can be made with it (a distribution may ship venv and ensurepip separately)
+makes_venvs() { "$1" -c 'import venv, ensurepip' >/dev/null 2>&1; }
 supported() { case " $SUPPORTED " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
 
 if [ -n "${PYTHON:-}" ]; then
@@ -24,7 +31,9 @@ if [ -n "${PYTHON:-}" ]; then
 else
   PY=
   for v in 3.13 3.12 3.11; do
-    if command -v "python$v" >/dev/null 2>&1 && [ "$(version_of "python$v")" = "$v" ]; then PY=python$v; break; fi
+    for c in "/usr/bin/python$v" "python$v"; do
+      if command -v "$c" >/dev/null 2>&1 && [ "$(version_of "$c")" = "$v" ] && makes_venvs "$c"; then PY=$c; break 2; fi
+    done
   done
   [ -n "$PY" ] || PY=python3
 fi

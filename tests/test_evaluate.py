@@ -480,6 +480,24 @@ def test_the_lockstep_benchmark_runs_two_checkouts_side_by_side(tmp_path):
     assert lockstep_main(["--baseline", str(tmp_path), "--planners", "DE", "--maps", "M1"]) == 2
 
 
+def test_lockstep_runs_the_baseline_on_the_interpreter_it_is_given(tmp_path):
+    """``--baseline-python``: the baseline's worker is started with that interpreter (here a wrapper
+    that leaves a mark, then runs this one), this checkout's with this one; a missing interpreter is
+    refused (exit 2)."""
+    import os
+    from benchmarks.lockstep import lockstep, main as lockstep_main
+    base = _copy_of_the_code(tmp_path / "base")
+    mark = tmp_path / "started"
+    wrapper = tmp_path / "python-wrapper"
+    wrapper.write_text(f"#!/bin/sh\necho baseline >> '{mark}'\nexec '{sys.executable}' \"$@\"\n")
+    os.chmod(wrapper, 0o755)
+    r = lockstep(base, ["DE"], ["M1"], budget_scale=0.05, baseline_python=str(wrapper), log=lambda line: None)
+    assert r["DE"]["identical"] and r["DE"]["runs"] == 1
+    assert mark.read_text() == "baseline\n"          # one worker, the baseline's, went through it
+    assert lockstep_main(["--baseline", str(base), "--planners", "DE", "--maps", "M1",
+                          "--baseline-python", str(tmp_path / "no-such-python")]) == 2
+
+
 def test_lockstep_swaps_the_workers_cpus_from_one_run_to_the_next():
     import os
     import subprocess
