@@ -5,10 +5,10 @@
 # Python: 3.11, 3.12 or 3.13. PYTHON=python3.13 (a command or a path) chooses
 # one; otherwise the newest supported version found is taken, and of that
 # version the operating system's own interpreter (/usr/bin/pythonX.Y) before
-# the one on PATH: a distribution's build is optimised with profile-guided
-# optimisation and link-time optimisation, which pyenv's default build is not,
-# and it runs the experiments about 5 % faster with the same results
-# (docs/speed.md, "The interpreter"). An existing .venv of another Python is
+# the one on PATH: a distribution's build (Debian's here) is made with
+# profile-guided optimisation and a statically linked interpreter, pyenv's
+# default build with neither, and it runs the paper experiment about 6 %
+# faster with the same results (docs/speed.md, "The interpreter"). An existing .venv of another Python is
 # kept unless PYTHON names a different one.
 #
 # torch is pinned as 2.13.0, which a CPU-only build (2.13.0+cpu) also
