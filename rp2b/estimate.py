@@ -46,6 +46,7 @@ says that none is measured.
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -484,6 +485,20 @@ def _measure_main(args) -> int:
     return 0
 
 
+def runs_software(runs: pd.DataFrame) -> dict:
+    """The software the runs were made with, from their records' `versions` (JSON per run): one
+    version per package, or every version seen, joined by " / ", where the runs were made in parts
+    on different set-ups. Records without it (older tables) give this process's versions."""
+    from .runner import software_versions
+    if "versions" not in runs.columns or runs["versions"].isna().all():
+        return software_versions()
+    seen: dict = {}
+    for text in runs["versions"].dropna().unique():
+        for name, version in json.loads(text).items():
+            seen.setdefault(name, set()).add(str(version))
+    return {name: " / ".join(sorted(vs)) for name, vs in seen.items()}
+
+
 def main(args) -> int:
     if getattr(args, "measure_startup", False):
         args.startup = measure_startup()
@@ -502,13 +517,12 @@ def main(args) -> int:
         t = times_from_runs(runs)
         exp = str(runs["experiment"].iloc[0]) if len(runs) else "?"
         from .fingerprint import cpu_kind
-        from .runner import software_versions
         src = (f"cpu_kind: {kind or cpu_kind()}\n"
                f"Mean wall seconds of one run at the full budget, per (planner, map), from {args.source}\n"
                f"(experiment {exp}: {int(t['runs'].sum())} runs; {args.note or 'this machine'}).\n"
                f"Made with: python -m rp2b estimate --write-times {args.write_times} --from {args.source}"
                f"{' --cpu-kind ' + kind if kind else ''}\n"
-               f"Software: {', '.join(f'{k} {v}' for k, v in sorted(software_versions().items()))}")
+               f"Software: {', '.join(f'{k} {v}' for k, v in sorted(runs_software(runs).items()))}")
         write_times(t, args.write_times, src)
         print(f"{args.write_times}: {len(t)} planner-map times from {int(t['runs'].sum())} runs")
         return 0

@@ -137,6 +137,25 @@ def test_a_table_written_from_runs_names_the_cpu_kind_they_were_made_on(tmp_path
     assert r.returncode == 2 and "--cpu-kind: expected a CPU kind" in r.stdout
 
 
+def test_a_table_written_from_runs_names_the_software_they_were_made_with(tmp_path):
+    from rp2b.estimate import runs_software
+    v = lambda py: json.dumps({"numpy": "2.4.6", "python": py})
+    runs = pd.DataFrame({"experiment": "x", "planner": ["DE", "DE", "DE"], "map": ["M1", "M2", "M3"],
+                         "study": "main", "variant": "", "status": "ok", "wall_time": [1.0, 2.0, 3.0],
+                         "budget_scale": 1.0, "versions": [v("3.11.2"), v("3.11.2"), v("3.11.7")]})
+    assert runs_software(runs) == {"numpy": "2.4.6", "python": "3.11.2 / 3.11.7"}
+    assert runs_software(runs.iloc[:2]) == {"numpy": "2.4.6", "python": "3.11.2"}
+    runs.iloc[:2].to_parquet(tmp_path / "runs.parquet")
+    r = subprocess.run([sys.executable, "-m", "rp2b", "estimate", "--write-times", str(tmp_path / "t.csv"),
+                        "--from", str(tmp_path / "runs.parquet")], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    header = [line for line in (tmp_path / "t.csv").read_text().splitlines() if line.startswith("# Software:")]
+    assert header == ["# Software: numpy 2.4.6, python 3.11.2"]
+    # records without versions: this process's
+    from rp2b.runner import software_versions
+    assert runs_software(runs.drop(columns="versions")) == software_versions()
+
+
 def test_the_command_prints_jobs_and_time(tmp_path):
     cfg = tmp_path / "config" / "e.yaml"
     cfg.parent.mkdir()
