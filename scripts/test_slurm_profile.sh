@@ -9,8 +9,9 @@
 #   RP2B_SLURM_KEEP=1 bash scripts/test_slurm_profile.sh   # leave the cluster running afterwards
 #
 # The committed profile is used as it is; this cluster's partition and
-# account, and its node's core count as the limit of a group job (`cores`),
-# come from a second profile written to the work directory (a copy of the
+# account, its node's core count as the limit of a group job (`cores`) and a
+# first status check after 5 s instead of 40 come from a second profile
+# written to the work directory (a copy of the
 # profile's default-resources with slurm_partition and slurm_account
 # replaced: Snakemake replaces a key of an earlier profile as a whole). The
 # SLURM run works in results/slurm-test/ (its results in
@@ -61,8 +62,9 @@ else
 fi
 
 # 3. the smoke experiment through SLURM, from scratch, in its own directory.
-# The site profile: this cluster's partition and account, and its node's
-# core count as the limit of a group job (see docs/pipeline.md, "Cluster").
+# The site profile: this cluster's partition and account, its node's core
+# count as the limit of a group job (see docs/pipeline.md, "Cluster"), and
+# status checks 5 s apart.
 rm -rf "$WORK"
 mkdir -p "$WORK/site-profile"
 node_cpus=$(sinfo -h -p "$PARTITION" -o %c | head -n 1)
@@ -75,7 +77,10 @@ resources = dict(profile.get("default-resources") or {})
 resources["slurm_partition"] = partition
 resources["slurm_account"] = account
 with open(dst, "w") as f:
-    yaml.safe_dump({"default-resources": resources, "cores": int(node_cpus)}, f, sort_keys=False)
+    # a one-node test cluster answers status queries at once: check every 5 s instead of the
+    # plugin's 40 s and more, which the six steps after the run jobs would each wait for
+    yaml.safe_dump({"default-resources": resources, "cores": int(node_cpus),
+                    "slurm-init-seconds-before-status-checks": 5}, f, sort_keys=False)
 EOF
 since=$(date +%Y-%m-%dT%H:%M:%S)
 t0=$(date +%s)
