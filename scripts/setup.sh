@@ -3,13 +3,16 @@
 # second call only checks that everything is installed.
 #
 # Python: 3.11, 3.12 or 3.13. PYTHON=python3.13 (a command or a path) chooses
-# one; otherwise the newest supported version found is taken, and of that
-# version the operating system's own interpreter (/usr/bin/pythonX.Y) before
-# the one on PATH: a distribution's build (Debian's here) is made with
-# profile-guided optimisation and a statically linked interpreter, pyenv's
-# default build with neither, and it runs the paper experiment about 6 %
-# faster with the same results (docs/speed.md, "The interpreter"). An existing .venv of another Python is
-# kept unless PYTHON names a different one.
+# one; otherwise the operating system's own interpreters (/usr/bin/pythonX.Y,
+# the newest supported version first) come before those on PATH (newest
+# first): a distribution's build (Debian's here) is made with profile-guided
+# optimisation and a statically linked interpreter, pyenv's default build with
+# neither, and Debian's 3.11 runs the paper experiment's planners about 6 %
+# faster than pyenv's 3.11 and 11 % faster than pyenv's 3.13, with the same
+# results (docs/speed.md, "The interpreter"). An existing .venv of another
+# Python is kept unless PYTHON names a different one.
+# `bash scripts/setup.sh --which` prints the interpreter it would make .venv
+# with, and does nothing else (RP2B_OS_BIN stands for /usr/bin in its tests).
 #
 # torch is pinned as 2.13.0, which a CPU-only build (2.13.0+cpu) also
 # satisfies; README.md says how to get one (PIP_EXTRA_INDEX_URL).
@@ -30,10 +33,10 @@ if [ -n "${PYTHON:-}" ]; then
   PY=$PYTHON
 else
   PY=
-  for v in 3.13 3.12 3.11; do
-    for c in "/usr/bin/python$v" "python$v"; do
-      if command -v "$c" >/dev/null 2>&1 && [ "$(version_of "$c")" = "$v" ] && makes_venvs "$c"; then PY=$c; break 2; fi
-    done
+  OS_BIN=${RP2B_OS_BIN:-/usr/bin}
+  for c in "$OS_BIN/python3.13" "$OS_BIN/python3.12" "$OS_BIN/python3.11" python3.13 python3.12 python3.11; do
+    v=${c##*python}
+    if command -v "$c" >/dev/null 2>&1 && [ "$(version_of "$c")" = "$v" ] && makes_venvs "$c"; then PY=$c; break; fi
   done
   [ -n "$PY" ] || PY=python3
 fi
@@ -47,6 +50,11 @@ fi
 if ! supported "$ver"; then
   echo "setup: $PY is Python ${ver:-?}, which rp2b does not support: install Python 3.11, 3.12 or 3.13 (or set PYTHON=...)" >&2
   exit 2
+fi
+
+if [ "${1:-}" = "--which" ]; then
+  echo "$PY"
+  exit 0
 fi
 
 if [ -x .venv/bin/python ]; then

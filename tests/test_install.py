@@ -55,3 +55,59 @@ def test_installed_distributions_satisfy_the_constraints():
         checked += 1
     assert checked >= 20
     assert Requirement("torch==2.13.0").specifier.contains("2.13.0+cpu")
+
+
+# --- the interpreter scripts/setup.sh makes .venv with ---------------------------------------------
+
+def _fake_python(path: Path, version: str, makes_venvs: bool = True) -> Path:
+    """A stand-in interpreter answering setup.sh's two questions: its version, and whether it can
+    make a venv (`import venv, ensurepip`)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("#!/bin/sh\n"
+                    f'case "$2" in *version_info*) echo {version} ;; *ensurepip*) exit {0 if makes_venvs else 1} ;; esac\n')
+    path.chmod(0o755)
+    return path
+
+
+def _which(tmp_path: Path, env_extra: dict) -> str:
+    import os
+    import shutil
+    import subprocess
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHON", "VIRTUAL_ENV")}
+    env.update(env_extra)
+    env["PATH"] = f"{tmp_path / 'path'}:/bin:/usr/bin"
+    env["RP2B_OS_BIN"] = str(tmp_path / "os")
+    # a copy of the script in a folder of its own: it works in its checkout, never in this one's .venv
+    script = tmp_path / "checkout" / "scripts" / "setup.sh"
+    script.parent.mkdir(parents=True)
+    shutil.copy(ROOT / "scripts" / "setup.sh", script)
+    r = subprocess.run(["bash", str(script), "--which"], capture_output=True, text=True, env=env,
+                       cwd=tmp_path, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.strip()
+
+
+def test_setup_takes_the_operating_systems_interpreter_before_a_newer_one_on_path(tmp_path):
+    os_311 = _fake_python(tmp_path / "os" / "python3.11", "3.11")
+    _fake_python(tmp_path / "path" / "python3.13", "3.13")
+    assert _which(tmp_path, {}) == str(os_311)
+
+
+def test_setup_takes_the_newest_of_the_operating_systems_interpreters(tmp_path):
+    _fake_python(tmp_path / "os" / "python3.11", "3.11")
+    os_312 = _fake_python(tmp_path / "os" / "python3.12", "3.12")
+    assert _which(tmp_path, {}) == str(os_312)
+
+
+def test_setup_takes_the_newest_on_path_where_the_system_has_none_that_makes_venvs(tmp_path):
+    _fake_python(tmp_path / "os" / "python3.11", "3.11", makes_venvs=False)   # venv / ensurepip missing
+    _fake_python(tmp_path / "os" / "python3.12", "3.11")                       # a name that lies
+    _fake_python(tmp_path / "path" / "python3.12", "3.12")
+    _fake_python(tmp_path / "path" / "python3.13", "3.13")
+    assert _which(tmp_path, {}) == "python3.13"
+
+
+def test_setup_takes_the_interpreter_python_names(tmp_path):
+    _fake_python(tmp_path / "os" / "python3.13", "3.13")
+    mine = _fake_python(tmp_path / "mine" / "python", "3.12")
+    assert _which(tmp_path, {"PYTHON": str(mine)}) == str(mine)
