@@ -34,7 +34,8 @@ if [ -n "${PYTHON:-}" ]; then
 else
   PY=
   OS_BIN=${RP2B_OS_BIN:-/usr/bin}
-  for c in "$OS_BIN/python3.13" "$OS_BIN/python3.12" "$OS_BIN/python3.11" python3.13 python3.12 python3.11; do
+  newest_first=$(printf '%s\n' $SUPPORTED | sort -r -V)
+  for c in $(for v in $newest_first; do echo "$OS_BIN/python$v"; done) $(for v in $newest_first; do echo "python$v"; done); do
     v=${c##*python}
     if command -v "$c" >/dev/null 2>&1 && [ "$(version_of "$c")" = "$v" ] && makes_venvs "$c"; then PY=$c; break; fi
   done

@@ -1,4 +1,7 @@
 """The pins: constraints.txt and pyproject.toml agree, serve from a public index, and match what is installed."""
+import os
+import shutil
+import subprocess
 import tomllib
 from importlib import metadata
 from pathlib import Path
@@ -70,9 +73,6 @@ def _fake_python(path: Path, version: str, makes_venvs: bool = True) -> Path:
 
 
 def _which(tmp_path: Path, env_extra: dict) -> str:
-    import os
-    import shutil
-    import subprocess
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHON", "VIRTUAL_ENV")}
     env.update(env_extra)
     env["PATH"] = f"{tmp_path / 'path'}:/bin:/usr/bin"
