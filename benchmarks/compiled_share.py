@@ -25,8 +25,11 @@ and with the Python layer gone (the kernels' time per evaluation), and their rat
 speed-up a bit-identical fusion could give.
 
 With ``--experiment CONFIG`` the shares are applied to the experiment's estimate
-(:mod:`rp2b.estimate`, the per-run time table ``rp2b/data/run_times.csv``): its CPU time today and
-with the measured planners' Python layer gone, the others' times unchanged (and named). For the
+(:mod:`rp2b.estimate`, the per-run time table of this machine's CPU kind,
+``rp2b/data/run_times.KIND.csv`` where there is one, else ``rp2b/data/run_times.csv``, or the table
+``--times`` names): its CPU time today and with the measured planners' Python layer gone, the others'
+times unchanged (and named). The shares are measured on this machine, so they belong with its own
+kind's table. For the
 paper experiment that says whether fusing the Python layer alone could bring it within a target.
 
 With ``--phases N`` it also says where the Python layer is (:func:`python_phases`): the N
@@ -37,7 +40,7 @@ fusion's worklist; each wrapper's call adds about a microsecond to its caller's 
 
 Run: ``python -m rp2b bench --suite compiled_share [--planners DQSMODE,QSMODE,MODE,DE]
 [--maps M1,M2|all] [--seed 0] [--top 8] [--experiment config/paper.yaml] [--cores 2]
-[--phases 12]``.
+[--phases 12] [--times TABLE]``.
 """
 from __future__ import annotations
 
@@ -228,7 +231,10 @@ def main(argv=None) -> int:
     ap.add_argument("--top", type=int, default=6, help="kernels listed per planner (default 6)")
     ap.add_argument("--experiment", metavar="CONFIG",
                     help="also the experiment's estimated time today and with the measured planners' Python "
-                         "layer gone (the per-run time table rp2b/data/run_times.csv)")
+                         "layer gone (the per-run time table of this machine's CPU kind)")
+    ap.add_argument("--times", metavar="TABLE", default=None,
+                    help="with --experiment: the per-run time table (default: rp2b/data/run_times.KIND.csv for "
+                         "this machine's CPU kind where there is one, else rp2b/data/run_times.csv)")
     ap.add_argument("--cores", type=int, default=2, help="with --experiment: cores for the wall time (default 2)")
     ap.add_argument("--phases", type=int, default=0, metavar="N",
                     help="also the N methods with the most Python time of their own, per planner (separate runs)")
@@ -272,25 +278,35 @@ def main(argv=None) -> int:
                   f"{sec / ph['cpu']:>7.1%}")
     if args.experiment:
         print(experiment_floor(args.experiment, {n: rows[n]["kernels"] / rows[n]["cpu"] for n in names
-                                                 if rows[n]["cpu"] > 0}, args.cores))
+                                                 if rows[n]["cpu"] > 0}, args.cores, args.times))
     return 0
 
 
-def experiment_floor(config: str, shares: dict[str, float], cores: int = 2) -> str:
+def experiment_floor(config: str, shares: dict[str, float], cores: int = 2, times_path: str | None = None) -> str:
     """The experiment's estimate with the time table as it is, and with each planner of ``shares``
-    at that fraction of its time (its kernels only)."""
-    from rp2b.estimate import load_experiment, estimate, load_times
+    at that fraction of its time (its kernels only). ``times_path``: the per-run time table (default
+    that of this machine's CPU kind, :func:`rp2b.estimate.times_for`)."""
+    from rp2b.estimate import load_experiment, estimate, load_times, table_cpu_kind, times_for
+    from rp2b.fingerprint import cpu_kind
     exp, err = load_experiment(config)
     if err:
         raise SystemExit(err)
-    times, _ = load_times()
+    here = cpu_kind()
+    path = times_path or times_for(here)
+    times, _ = load_times(path)
+    kind = table_cpu_kind(path)
     now = estimate(exp, times, startup_s=0.0)
     floor_t = times.copy()
     factor = floor_t["planner"].map(shares).fillna(1.0)
     floor_t["seconds"] = floor_t["seconds"] * factor
     floor = estimate(exp, floor_t, startup_s=0.0)
     kept = sorted(set(j.planner for j in exp.jobs) - set(shares))
-    lines = [f"{config}: the runs' estimated CPU time (rp2b/data/run_times.csv; start-up left out)",
+    try:
+        shown = os.path.relpath(path)
+    except ValueError:      # another drive
+        shown = str(path)
+    lines = [f"{config}: the runs' estimated CPU time ({shown}, timed on {kind or 'an unnamed kind'}; this "
+             f"machine: {here}; start-up left out)",
              f"  today:                                   {now.cpu_s / 3600:5.2f} CPU h, "
              f"{now.wall_s(cores) / 3600:4.2f} h on {cores} cores",
              f"  {', '.join(shares)} at their kernels' time: {floor.cpu_s / 3600:5.2f} CPU h, "

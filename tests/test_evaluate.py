@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from rp2b.cli import main
@@ -515,3 +516,33 @@ def test_lockstep_swaps_the_workers_cpus_from_one_run_to_the_next():
         for w in (a, b):
             w.kill()
             w.wait()
+
+
+def test_the_compiled_share_floor_uses_the_named_table_and_scales_only_the_measured_planners(tmp_path):
+    """``compiled_share --experiment``: the estimate today is the table's, and the floor scales each
+    measured planner's rows by its kernels' share and no other row; the table and its CPU kind are
+    printed (by default the table of this machine's kind, since the shares are measured here)."""
+    from benchmarks.compiled_share import experiment_floor
+    from rp2b.estimate import estimate, load_experiment, times_for
+    from rp2b.fingerprint import cpu_kind
+    exp, err = load_experiment("config/smoke.yaml")
+    assert not err
+    planners = sorted({j.planner for j in exp.jobs})
+    maps = sorted({m for j in exp.jobs for m in j.maps})
+    rows = [(p, m, 1000.0 * (1 + i)) for i, p in enumerate(planners) for m in maps]
+    table = tmp_path / "run_times.test-kind.csv"
+    table.write_text("# cpu_kind: test-kind\nplanner,map,seconds\n"
+                     + "".join(f"{p},{m},{s}\n" for p, m, s in rows))
+    times = pd.DataFrame(rows, columns=["planner", "map", "seconds"])
+    now = estimate(exp, times, startup_s=0.0)
+    half = times.assign(seconds=times["seconds"].where(times["planner"] != "DE", times["seconds"] / 2))
+    floor = estimate(exp, half, startup_s=0.0)
+    assert floor.cpu_s < now.cpu_s
+    out = experiment_floor("config/smoke.yaml", {"DE": 0.5}, 2, str(table))
+    assert "timed on test-kind" in out and f"this machine: {cpu_kind()}" in out and table.name in out
+    today = float(re.search(r"today:\s+([\d.]+) CPU h", out).group(1))
+    kernels_only = float(re.search(r"at their kernels' time:\s+([\d.]+) CPU h", out).group(1))
+    assert today == pytest.approx(now.cpu_s / 3600, abs=0.006)
+    assert kernels_only == pytest.approx(floor.cpu_s / 3600, abs=0.006) and kernels_only < today - 0.01
+    default = experiment_floor("config/smoke.yaml", {"DE": 0.5}, 2)
+    assert times_for(cpu_kind()).name in default
