@@ -28,9 +28,12 @@ How the batch evaluator is organised (``docs/cost.md``):
   its box's cell ranges, so each segment meets only the obstacles near it.
   The (segment, obstacle) pairs that pass the box test are listed first
   (appended without branches), then the exact tests run over the list, the
-  rectangle test written branch-free. Per-obstacle sums are accumulated in the same
-  order as a plain loop over all points, so skipping the far pairs (whose
-  points have zero violation) changes no bit of the result.
+  rectangle test written branch-free. On maps of up to :data:`FLAT_OBSTACLES`
+  obstacles the grid costs more than it saves: there every segment's box is
+  tested against each obstacle's in a branch-free loop over the segments, and
+  the exact tests follow for the segments that pass. Per-obstacle sums are
+  accumulated in the same order as a plain loop over all points, so skipping
+  the far pairs (whose points have zero violation) changes no bit of the result.
 No kernel uses fastmath: reassociation or contraction to FMA would change the
 rounding that the reference vectors pin down.
 """
@@ -47,12 +50,17 @@ from numba.extending import intrinsic
 __all__ = ["polyline_eval", "spline_samples", "sample_intervals", "spline_factors", "broad_phase",
            "batch_spline_eval", "batch_polyline_eval", "batch_spline_eval_bp", "batch_polyline_eval_bp",
            "batch_spline_samples", "segment_hits_circle", "segment_hits_rect", "path_length",
-           "PATH_BLOCK", "GRID_CELLS"]
+           "PATH_BLOCK", "GRID_CELLS", "FLAT_OBSTACLES"]
 
 #: Paths whose splines are solved together (columns of the (k, 2P) arrays).
 PATH_BLOCK = 32
 #: Columns and rows of the broad-phase grid over the obstacles' bounding box.
 GRID_CELLS = 32
+#: Up to this many obstacles a polyline's segments are box-tested against every obstacle
+#: (:func:`_polyline_flat`); above it the grid finds each segment's candidates
+#: (:func:`_polyline_grid`). Measured on x86-64-v3 (docs/speed.md): the flat test is 1.1-3.6x as
+#: fast up to 14 obstacles and 0.92-0.97x at 20.
+FLAT_OBSTACLES = 16
 
 
 @intrinsic
@@ -252,34 +260,28 @@ def path_length(Q, p):
     return L
 
 
-@njit(cache=True)
-def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc):
-    """(length, violation summed over obstacles) of the polyline (qx, qy).
-
-    ``geom, boxes, rx, ry`` from :func:`broad_phase`; scratch arrays: ``ix``,
-    ``iy`` (m,) int64 (the points' broad-phase columns and rows),
-    ``pair_j``, ``pair_b`` (at least (m - 1) nb) int64 (candidate pairs) and
-    ``acc`` (nb,) (per-obstacle sums).
-
-    A point inside an obstacle lies in the box of its outgoing segment, so the
-    points of segments whose box misses the obstacle's box have zero
-    violation and are skipped; the last point, which has no segment, is
-    tested on its own and starts each obstacle's sum, which then runs over
-    the segments in order, as in the reference.
-    """
-    m = qx.shape[0]
-    ns = m - 1
-    nc = circles.shape[0]
-    nb = boxes.shape[0]
-    L = 0.0
+@njit(cache=True, inline="always")
+def _length(qx, qy, d):
+    """Length of the polyline (qx, qy): the segments' lengths first (a loop without a dependency,
+    so its square roots run on vector instructions), then their sum in segment order, as in the
+    reference. ``d``: scratch of at least m - 1 entries. IEEE square roots round the same in
+    vector and scalar form, and the sum's order is the reference's, so the bits are the same."""
+    ns = qx.shape[0] - 1
     for j in range(ns):
         dx = qx[j + 1] - qx[j]
         dy = qy[j + 1] - qy[j]
-        L += math.sqrt(dx * dx + dy * dy)
-    if nb == 0:
-        return L, 0.0
-    gx = qx[m - 1]
-    gy = qy[m - 1]
+        d[j] = math.sqrt(dx * dx + dy * dy)
+    L = 0.0
+    for j in range(ns):
+        L += d[j]
+    return L
+
+
+@njit(cache=True, inline="always")
+def _end_point(gx, gy, circles, rects, acc):
+    """Start every obstacle's sum in ``acc`` with the violation of the polyline's last point (gx, gy),
+    which has no outgoing segment."""
+    nc = circles.shape[0]
     for b in range(nc):
         ex = gx - circles[b, 0]
         ey = gy - circles[b, 1]
@@ -294,6 +296,143 @@ def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
         if x0 <= gx <= x1 and y0 <= gy <= y1:
             v = min(min(gx - x0, x1 - gx) / rects[b, 4], min(gy - y0, y1 - gy) / rects[b, 5])
         acc[nc + b] = v
+
+
+@njit(cache=True, inline="always")
+def _rect_pair(ax, ay, ex, ey, x0, x1, y0, y1, hw, hh):
+    """What the segment (a, e) adds to a rectangle's sum: 1 if it meets the rectangle's boundary
+    (segment_hits_rect's test written branch-free: the same products, so the same decisions), else
+    the depth of its first point if that lies inside, else 0 (half-sizes are positive: maps
+    validate them)."""
+    both = (x0 < ax) & (ax < x1) & (y0 < ay) & (ay < y1) & (x0 < ex) & (ex < x1) & (y0 < ey) & (ey < y1)
+    dx = ex - ax
+    dy = ey - ay
+    o1 = (x0 - ax) * dy - (y0 - ay) * dx
+    o2 = (x1 - ax) * dy - (y0 - ay) * dx
+    o3 = (x1 - ax) * dy - (y1 - ay) * dx
+    o4 = (x0 - ax) * dy - (y1 - ay) * dx
+    sep = ((o1 > 0) & (o2 > 0) & (o3 > 0) & (o4 > 0)) | ((o1 < 0) & (o2 < 0) & (o3 < 0) & (o4 < 0))
+    hit = not (both | sep)
+    inside = (x0 <= ax) & (ax <= x1) & (y0 <= ay) & (ay <= y1)
+    depth = min(min(ax - x0, x1 - ax) / hw, min(ay - y0, y1 - ay) / hh)
+    return 1.0 if hit else (depth if inside else 0.0)
+
+
+@njit(cache=True)
+def _polyline_flat(qx, qy, circles, rects, boxes, flags, acc, sb):
+    """:func:`_polyline_core` without the grid: the segments' boxes once, then for each obstacle in
+    turn the box test against every segment (a loop without branches, on vector instructions), and
+    the exact tests of the segments that pass, in segment order. For maps of up to
+    :data:`FLAT_OBSTACLES` obstacles, where testing every box costs less than finding the few
+    candidates through the grid. ``flags`` (m,) int64 and ``sb`` (4, m) are scratch.
+
+    The pairs that reach the exact tests are the grid version's (its grid only narrows the box test
+    and never drops a pair that passes it), and each obstacle's sum runs over its pairs in segment
+    order there too, so the two give the same bits."""
+    m = qx.shape[0]
+    ns = m - 1
+    nc = circles.shape[0]
+    nb = boxes.shape[0]
+    L = _length(qx, qy, sb[0])
+    if nb == 0:
+        return L, 0.0
+    _end_point(qx[m - 1], qy[m - 1], circles, rects, acc)
+    bx0 = sb[0]
+    bx1 = sb[1]
+    by0 = sb[2]
+    by1 = sb[3]
+    for j in range(ns):
+        ax = qx[j]
+        ex = qx[j + 1]
+        ay = qy[j]
+        ey = qy[j + 1]
+        bx0[j] = min(ax, ex)
+        bx1[j] = max(ax, ex)
+        by0[j] = min(ay, ey)
+        by1[j] = max(ay, ey)
+    for b in range(nb):
+        B0 = boxes[b, 0]
+        B1 = boxes[b, 1]
+        B2 = boxes[b, 2]
+        B3 = boxes[b, 3]
+        count = 0
+        for j in range(ns):
+            f = (bx1[j] >= B0) & (bx0[j] <= B1) & (by1[j] >= B2) & (by0[j] <= B3)
+            flags[j] = f
+            count += f
+        if count == 0:
+            continue
+        a = acc[b]
+        if b < nc:
+            cx = circles[b, 0]
+            cy = circles[b, 1]
+            r = circles[b, 2]
+            for j in range(ns):
+                if flags[j]:
+                    ax = qx[j]
+                    ay = qy[j]
+                    if segment_hits_circle(ax, ay, qx[j + 1], qy[j + 1], cx, cy, r):
+                        a += 1.0
+                    else:
+                        fx = ax - cx
+                        fy = ay - cy
+                        v = 1.0 - math.sqrt(fx * fx + fy * fy) / r
+                        if v > 0.0:
+                            a += v
+        else:
+            e = b - nc
+            x0 = rects[e, 0]
+            x1 = rects[e, 1]
+            y0 = rects[e, 2]
+            y1 = rects[e, 3]
+            hw = rects[e, 4]
+            hh = rects[e, 5]
+            for j in range(ns):
+                if flags[j]:
+                    a += _rect_pair(qx[j], qy[j], qx[j + 1], qy[j + 1], x0, x1, y0, y1, hw, hh)
+        acc[b] = a
+    V = 0.0
+    for b in range(nb):
+        V += acc[b] / m
+    return L, V
+
+
+@njit(cache=True)
+def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb):
+    """(length, violation summed over obstacles) of the polyline (qx, qy).
+
+    ``geom, boxes, rx, ry`` from :func:`broad_phase`; scratch arrays: ``ix``,
+    ``iy`` (m,) int64 (the points' broad-phase columns and rows),
+    ``pair_j``, ``pair_b`` (at least (m - 1) nb) int64 (candidate pairs),
+    ``acc`` (nb,) (per-obstacle sums) and ``sb`` (4, m).
+
+    A point inside an obstacle lies in the box of its outgoing segment, so the
+    points of segments whose box misses the obstacle's box have zero
+    violation and are skipped; the last point, which has no segment, is
+    tested on its own and starts each obstacle's sum, which then runs over
+    the segments in order, as in the reference. Up to :data:`FLAT_OBSTACLES`
+    obstacles every segment's box is tested against every obstacle's
+    (:func:`_polyline_flat`), above that the grid finds each segment's
+    candidates (:func:`_polyline_grid`); the two give the same bits.
+    """
+    if boxes.shape[0] <= FLAT_OBSTACLES:
+        return _polyline_flat(qx, qy, circles, rects, boxes, ix, acc, sb)
+    return _polyline_grid(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb)
+
+
+@njit(cache=True)
+def _polyline_grid(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb):
+    """:func:`_polyline_core` with the grid broad phase: each segment's candidate obstacles from the
+    grid's bit sets, then the box test; the pairs listed in the order (segment, obstacle), then the
+    exact tests pair by pair. For maps of more than :data:`FLAT_OBSTACLES` obstacles."""
+    m = qx.shape[0]
+    ns = m - 1
+    nc = circles.shape[0]
+    nb = boxes.shape[0]
+    L = _length(qx, qy, sb[0])
+    if nb == 0:
+        return L, 0.0
+    _end_point(qx[m - 1], qy[m - 1], circles, rects, acc)
     g0x = geom[0]
     g0y = geom[1]
     sx = geom[2]
@@ -349,29 +488,9 @@ def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
                 if v > 0.0:
                     acc[b] += v
         else:
-            # _segment_hits_rect_boundary and the point's depth, written with
-            # non-short-circuit & and | and a final select: the same truth
-            # values and arithmetic, without the branches that random paths
-            # make unpredictable (half-sizes are positive: maps validate them)
             e = b - nc
-            x0 = rects[e, 0]
-            x1 = rects[e, 1]
-            y0 = rects[e, 2]
-            y1 = rects[e, 3]
-            # segment_hits_rect's test written branch-free, so that this hot loop vectorises (the
-            # same products, so the same decisions)
-            both = (x0 < ax) & (ax < x1) & (y0 < ay) & (ay < y1) & (x0 < ex) & (ex < x1) & (y0 < ey) & (ey < y1)
-            dx = ex - ax
-            dy = ey - ay
-            o1 = (x0 - ax) * dy - (y0 - ay) * dx
-            o2 = (x1 - ax) * dy - (y0 - ay) * dx
-            o3 = (x1 - ax) * dy - (y1 - ay) * dx
-            o4 = (x0 - ax) * dy - (y1 - ay) * dx
-            sep = ((o1 > 0) & (o2 > 0) & (o3 > 0) & (o4 > 0)) | ((o1 < 0) & (o2 < 0) & (o3 < 0) & (o4 < 0))
-            hit = not (both | sep)
-            inside = (x0 <= ax) & (ax <= x1) & (y0 <= ay) & (ay <= y1)
-            depth = min(min(ax - x0, x1 - ax) / rects[e, 4], min(ay - y0, y1 - ay) / rects[e, 5])
-            acc[b] += 1.0 if hit else (depth if inside else 0.0)
+            acc[b] += _rect_pair(ax, ay, ex, ey, rects[e, 0], rects[e, 1], rects[e, 2], rects[e, 3],
+                                 rects[e, 4], rects[e, 5])
     V = 0.0
     for b in range(nb):
         V += acc[b] / m
@@ -390,7 +509,7 @@ def polyline_eval(Q, circles, rects):
     geom, boxes, rx, ry = broad_phase(circles, rects)
     pair_j, pair_b = _pair_scratch(m, boxes.shape[0])
     return _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, np.empty(m, np.int64),
-                          np.empty(m, np.int64), pair_j, pair_b, np.empty(boxes.shape[0]))
+                          np.empty(m, np.int64), pair_j, pair_b, np.empty(boxes.shape[0]), np.empty((4, m)))
 
 
 @njit(cache=True)
@@ -645,6 +764,7 @@ def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, b
     iy = np.empty(ns, np.int64)
     pair_j, pair_b = _pair_scratch(ns, boxes.shape[0])
     acc = np.empty(boxes.shape[0])
+    sb = np.empty((4, ns))
     if k < 4:
         Pf, coef, work = _short_path_scratch(k, start, goal)
         Q = np.empty((ns, 2))
@@ -656,7 +776,7 @@ def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, b
             for j in range(ns):
                 qx[j] = Q[j, 0]
                 qy[j] = Q[j, 1]
-            L, V = _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc)
+            L, V = _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb)
             V *= inv_nobst
             length[p] = L
             violation[p] = V
@@ -668,7 +788,7 @@ def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, b
         _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, dv, R, C0, C1, T, Qs)
         for q in range(pb):
             L, V = _polyline_core(Qs[q, 0], Qs[q, 1], circles, rects, geom, boxes, rx, ry, ix, iy,
-                                  pair_j, pair_b, acc)
+                                  pair_j, pair_b, acc, sb)
             V *= inv_nobst
             p = p0 + q
             length[p] = L
@@ -703,11 +823,12 @@ def batch_polyline_eval_bp(Q, circles, rects, geom, boxes, rx, ry, beta, inv_nob
     iy = np.empty(m, np.int64)
     pair_j, pair_b = _pair_scratch(m, boxes.shape[0])
     acc = np.empty(boxes.shape[0])
+    sb = np.empty((4, m))
     for p in range(Q.shape[0]):
         for j in range(m):
             qx[j] = Q[p, j, 0]
             qy[j] = Q[p, j, 1]
-        L, V = _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc)
+        L, V = _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb)
         V *= inv_nobst
         length[p] = L
         violation[p] = V
