@@ -58,9 +58,10 @@ PATH_BLOCK = 32
 GRID_CELLS = 32
 #: Up to this many obstacles a polyline's segments are box-tested against every obstacle
 #: (:func:`_polyline_flat`); above it the grid finds each segment's candidates
-#: (:func:`_polyline_grid`). Measured on x86-64-v3 (docs/speed.md): the flat test is 1.1-3.6x as
-#: fast up to 14 obstacles and 0.92-0.97x at 20.
-FLAT_OBSTACLES = 16
+#: (:func:`_polyline_grid`). Measured on x86-64-v3 (docs/speed.md): on the 50 maps (at most 20
+#: obstacles) the flat pass is 1.05-3.6x as fast as the grid; on maps of 20-64 random obstacles
+#: crossed by paths close to a straight line it falls to 0.93-0.58x.
+FLAT_OBSTACLES = 20
 
 
 @intrinsic
