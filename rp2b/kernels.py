@@ -300,6 +300,29 @@ def _end_point(gx, gy, circles, rects, acc):
 
 
 @njit(cache=True, inline="always")
+def _circle_pair(ax, ay, ex, ey, cx, cy, r):
+    """What the segment (a, e) adds to a circle's sum: 1 if it meets the circle, else the depth of
+    its first point if that lies inside, else 0 (adding 0 to a sum that is never negative leaves its
+    bits as skipping would)."""
+    if segment_hits_circle(ax, ay, ex, ey, cx, cy, r):
+        return 1.0
+    fx = ax - cx
+    fy = ay - cy
+    v = 1.0 - math.sqrt(fx * fx + fy * fy) / r
+    return v if v > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def _violation_sum(acc, nb, m):
+    """The violation of a polyline of m points: the obstacles' sums ``acc[:nb]``, each divided by
+    m, added in obstacle order."""
+    V = 0.0
+    for b in range(nb):
+        V += acc[b] / m
+    return V
+
+
+@njit(cache=True, inline="always")
 def _rect_pair(ax, ay, ex, ey, x0, x1, y0, y1, hw, hh):
     """What the segment (a, e) adds to a rectangle's sum: 1 if it meets the rectangle's boundary
     (segment_hits_rect's test written branch-free: the same products, so the same decisions), else
@@ -370,16 +393,7 @@ def _polyline_flat(qx, qy, circles, rects, boxes, flags, acc, sb):
             r = circles[b, 2]
             for j in range(ns):
                 if flags[j]:
-                    ax = qx[j]
-                    ay = qy[j]
-                    if segment_hits_circle(ax, ay, qx[j + 1], qy[j + 1], cx, cy, r):
-                        a += 1.0
-                    else:
-                        fx = ax - cx
-                        fy = ay - cy
-                        v = 1.0 - math.sqrt(fx * fx + fy * fy) / r
-                        if v > 0.0:
-                            a += v
+                    a += _circle_pair(qx[j], qy[j], qx[j + 1], qy[j + 1], cx, cy, r)
         else:
             e = b - nc
             x0 = rects[e, 0]
@@ -392,10 +406,7 @@ def _polyline_flat(qx, qy, circles, rects, boxes, flags, acc, sb):
                 if flags[j]:
                     a += _rect_pair(qx[j], qy[j], qx[j + 1], qy[j + 1], x0, x1, y0, y1, hw, hh)
         acc[b] = a
-    V = 0.0
-    for b in range(nb):
-        V += acc[b] / m
-    return L, V
+    return L, _violation_sum(acc, nb, m)
 
 
 @njit(cache=True)
@@ -480,22 +491,12 @@ def _polyline_grid(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
             cx = circles[b, 0]
             cy = circles[b, 1]
             r = circles[b, 2]
-            if segment_hits_circle(ax, ay, ex, ey, cx, cy, r):
-                acc[b] += 1.0
-            else:
-                fx = ax - cx
-                fy = ay - cy
-                v = 1.0 - math.sqrt(fx * fx + fy * fy) / r
-                if v > 0.0:
-                    acc[b] += v
+            acc[b] += _circle_pair(ax, ay, ex, ey, cx, cy, r)
         else:
             e = b - nc
             acc[b] += _rect_pair(ax, ay, ex, ey, rects[e, 0], rects[e, 1], rects[e, 2], rects[e, 3],
                                  rects[e, 4], rects[e, 5])
-    V = 0.0
-    for b in range(nb):
-        V += acc[b] / m
-    return L, V
+    return L, _violation_sum(acc, nb, m)
 
 
 @njit(cache=True)
