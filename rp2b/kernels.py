@@ -279,15 +279,30 @@ def _length(qx, qy, d):
 
 
 @njit(cache=True, inline="always")
+def _circle_depth(px, py, cx, cy, r):
+    """The violation of the point (px, py) for the circle (cx, cy, r): 1 - distance / r inside it,
+    else 0."""
+    fx = px - cx
+    fy = py - cy
+    v = 1.0 - math.sqrt(fx * fx + fy * fy) / r
+    return v if v > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def _rect_depth(px, py, x0, x1, y0, y1, hw, hh):
+    """The depth of a point inside the rectangle [x0, x1] x [y0, y1] of half-sizes (hw, hh): its
+    distance to the nearest side over that side's half-size (the caller tests that it lies
+    inside)."""
+    return min(min(px - x0, x1 - px) / hw, min(py - y0, y1 - py) / hh)
+
+
+@njit(cache=True, inline="always")
 def _end_point(gx, gy, circles, rects, acc):
     """Start every obstacle's sum in ``acc`` with the violation of the polyline's last point (gx, gy),
     which has no outgoing segment."""
     nc = circles.shape[0]
     for b in range(nc):
-        ex = gx - circles[b, 0]
-        ey = gy - circles[b, 1]
-        v = 1.0 - math.sqrt(ex * ex + ey * ey) / circles[b, 2]
-        acc[b] = v if v > 0.0 else 0.0
+        acc[b] = _circle_depth(gx, gy, circles[b, 0], circles[b, 1], circles[b, 2])
     for b in range(rects.shape[0]):
         x0 = rects[b, 0]
         x1 = rects[b, 1]
@@ -295,7 +310,7 @@ def _end_point(gx, gy, circles, rects, acc):
         y1 = rects[b, 3]
         v = 0.0
         if x0 <= gx <= x1 and y0 <= gy <= y1:
-            v = min(min(gx - x0, x1 - gx) / rects[b, 4], min(gy - y0, y1 - gy) / rects[b, 5])
+            v = _rect_depth(gx, gy, x0, x1, y0, y1, rects[b, 4], rects[b, 5])
         acc[nc + b] = v
 
 
@@ -306,10 +321,7 @@ def _circle_pair(ax, ay, ex, ey, cx, cy, r):
     bits as skipping would)."""
     if segment_hits_circle(ax, ay, ex, ey, cx, cy, r):
         return 1.0
-    fx = ax - cx
-    fy = ay - cy
-    v = 1.0 - math.sqrt(fx * fx + fy * fy) / r
-    return v if v > 0.0 else 0.0
+    return _circle_depth(ax, ay, cx, cy, r)
 
 
 @njit(cache=True, inline="always")
@@ -338,7 +350,7 @@ def _rect_pair(ax, ay, ex, ey, x0, x1, y0, y1, hw, hh):
     sep = ((o1 > 0) & (o2 > 0) & (o3 > 0) & (o4 > 0)) | ((o1 < 0) & (o2 < 0) & (o3 < 0) & (o4 < 0))
     hit = not (both | sep)
     inside = (x0 <= ax) & (ax <= x1) & (y0 <= ay) & (ay <= y1)
-    depth = min(min(ax - x0, x1 - ax) / hw, min(ay - y0, y1 - ay) / hh)
+    depth = _rect_depth(ax, ay, x0, x1, y0, y1, hw, hh)
     return 1.0 if hit else (depth if inside else 0.0)
 
 
