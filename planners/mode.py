@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from planners import mode_fused as _fused
 from planners import mode_kernels as _k
 from planners.slsqp import minimize_slsqp
 from rp2b.planner import Planner
@@ -149,6 +150,17 @@ class MODE(Planner):
         X = self._initial_population(problem, rng)
         st.X, st.ids = X, st.new_ids(len(X))
         st.f = problem.evaluate(X)
+        # the generation in two compiled calls (planners/mode_fused.py) where NumPy's tan and log are
+        # the C library's and no subclass hooks into its steps (IMODEII draws its operator
+        # probabilities between them)
+        cls = type(self)
+        self._fused = (cls._sample_parameters is MODE._sample_parameters
+                       and cls._operator_probabilities is MODE._operator_probabilities
+                       and cls._update_probs is MODE._update_probs
+                       and cls._reduce_population is MODE._reduce_population
+                       and _fused.libm_transcendentals())
+        if self._fused:
+            _fused.warm_up()
 
     # ------------------------------------------------------------------ sampling
     def _sample_parameters(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -179,6 +191,9 @@ class MODE(Planner):
 
     # ------------------------------------------------------------------ one generation
     def _generation(self) -> None:
+        if self._fused:
+            self._fused_generation()
+            return
         problem, rng, st, s = self.problem, self.rng, self.state, self.settings
         F, CR = self._sample_parameters(rng)
         X, f = st.X, st.f
@@ -202,6 +217,24 @@ class MODE(Planner):
             self._update_probs(rates)
         st.k = (st.k + 1) % st.MF.size
         self._reduce_population()
+
+    def _fused_generation(self) -> None:
+        """:meth:`_generation` in two compiled calls around the scoring (:mod:`planners.mode_fused`):
+        the same draws and the same bits."""
+        problem, st, s = self.problem, self.state, self.settings
+        h = self._rng_handle(self.rng)
+        N = len(st.X)
+        st.X, st.f, st.ids, U, F, CR, op, self._last_op_counts = _fused.generation_trials(
+            h, st.X, st.f, st.ids, st.MF, st.MCR, float(s["cr_sigma"]), float(s["f_gamma"]), st.probs,
+            max(int(round(s["phi12_rate"] * N)), 1), max(int(round(s["phi3_rate"] * N)), 2), st.archive,
+            problem.lb, problem.ub, float(s["binomial_rate"]), self.nb, self.bs)
+        fU = problem.evaluate(U)
+        n_new = max(self._target_size(problem), int(s["n_min"]))
+        st.X, st.f, st.ids, st.archive, st.next_id = _fused.generation_select(
+            h, st.X, st.f, st.ids, U, fU, F, CR, op, st.MF, st.MCR, st.k, st.archive,
+            int(round(s["archive_rate"] * N)), st.next_id, st.op_successes, bool(s["update_op_probs"]), st.probs,
+            float(s["prob_min"]), float(s["prob_max"]), n_new, int(round(s["archive_rate"] * n_new)))
+        st.k = (st.k + 1) % st.MF.size
 
     def _update_probs(self, rates: np.ndarray) -> None:
         """p = clip(rates / sum(rates), prob_min, prob_max), normalised; equal probabilities when a
