@@ -124,14 +124,14 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--baseline", required=True, help="a checkout of the code to compare with")
     ap.add_argument("--planners", default="DQSMODE,QSMODE,MODE,DE")
-    ap.add_argument("--maps", default="", help="comma-separated maps (default: all 50)")
+    ap.add_argument("--maps", default="all", help="comma-separated maps or 'all' (the default: all 50)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--budget-scale", type=float, default=1.0)
     ap.add_argument("--baseline-python", default=None,
                     help="the interpreter of the baseline's worker (default: this one), e.g. another "
                          "venv's python, to compare two Python builds on the same code")
     args = ap.parse_args(argv)
-    maps = [m for m in args.maps.split(",") if m] or [f"M{i}" for i in range(1, 51)]
+    maps = [m for m in args.maps.split(",") if m and m != "all"] or [f"M{i}" for i in range(1, 51)]
     py = f" ({args.baseline_python} against {sys.executable})" if args.baseline_python else ""
     print(f"lockstep: this checkout against {args.baseline}{py}, {len(maps)} maps, seed {args.seed}, budget "
           f"x{args.budget_scale:g}; ratio = this checkout's CPU / the baseline's", flush=True)
