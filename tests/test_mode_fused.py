@@ -117,3 +117,33 @@ def test_generation_select_matches_the_core_steps(seed):
             assert np.array_equal(want, got)
         assert nid_a == nid_b
         assert rng_a.bit_generator.state == rng_b.bit_generator.state
+
+
+@pytest.mark.skipif(not MATCHES, reason="the fused path does not run where NumPy's tan / log are its own")
+@pytest.mark.parametrize("dim", [2, 7, 30])
+def test_fused_runs_on_a_plain_function_are_the_split_runs(dim):
+    """A block is one coordinate there (bs = 1): the rotated ellipsoid, bounds [-5, 10]^dim."""
+    from rp2b.problem import BudgetExhausted, Problem
+    R = np.linalg.qr(np.random.default_rng(dim).standard_normal((dim, dim)))[0]
+
+    def f(X):
+        Y = X @ R
+        return (Y ** 2 * np.logspace(0, 3, dim)).sum(axis=1)
+
+    out = []
+    for fused in (False, True):
+        saved = list(mode_fused._checked)
+        mode_fused._checked[:] = [fused]
+        try:
+            p = Problem.from_function(f, np.full(dim, -5.0), np.full(dim, 10.0), 3000 * dim)
+            m = MODE()
+            try:
+                m.solve(p, np.random.default_rng(11))
+            except BudgetExhausted:
+                pass
+            out.append((p.best_cost, p.fes, m.iterations, p.best_so_far(), m._fused))
+        finally:
+            mode_fused._checked[:] = saved
+    (c0, n0, i0, b0, f0), (c1, n1, i1, b1, f1) = out
+    assert (f0, f1) == (False, True)
+    assert c0 == c1 and n0 == n1 and i0 == i1 and np.array_equal(b0, b1)
