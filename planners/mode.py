@@ -121,6 +121,15 @@ class MODE(Planner):
             return problem.nd, 2
         return problem.dim, 1
 
+    def _phi_sizes(self, N: int) -> tuple[int, int]:
+        """How many of the best individuals operators 1-2 and operator 3 draw phi from."""
+        s = self.settings
+        return max(int(round(s["phi12_rate"] * N)), 1), max(int(round(s["phi3_rate"] * N)), 2)
+
+    def _archive_cap(self, N: int) -> int:
+        """The archive's capacity for a population of N."""
+        return int(round(self.settings["archive_rate"] * N))
+
     def _target_size(self, problem: Problem) -> int:
         s = self.settings
         frac = min(problem.fes / problem.max_fes, 1.0)
@@ -202,14 +211,13 @@ class MODE(Planner):
         # F clipped at 1, CR sorted, the generation's other draws and the operators' counts
         F, op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u, self._last_op_counts = \
             _k.draw_generation_counted(self._rng_handle(rng), F, CR, probs,
-                                       max(int(round(s["phi12_rate"] * N)), 1),
-                                       max(int(round(s["phi3_rate"] * N)), 2), len(st.archive), self.nb)
+                                       *self._phi_sizes(N), len(st.archive), self.nb)
         log_u, log_cr = np.log(u), np.log(CR)        # log 0 = -inf (solve() ignores division by zero)
         U = _k.make_trials(X, st.archive, F, CR, op, phi12, phi3, r1, r2, r3, problem.lb, problem.ub,
                            brand, float(s["binomial_rate"]), mrand, jrand, start, log_u, log_cr,
                            self.bs)
         fU = problem.evaluate(U)
-        cap = int(round(self.settings["archive_rate"] * N))
+        cap = self._archive_cap(N)
         rates, _, st.archive, st.next_id = _k.select_and_update(
             X, f, st.ids, U, fU, F, CR, op, st.MF, st.MCR, st.k, st.archive, cap, st.next_id,
             st.op_successes, N_OPS, bool(s["update_op_probs"]))     # adds this generation's successes
@@ -226,14 +234,14 @@ class MODE(Planner):
         N = len(st.X)
         st.X, st.f, st.ids, U, F, CR, op, self._last_op_counts = _fused.generation_trials(
             h, st.X, st.f, st.ids, st.MF, st.MCR, float(s["cr_sigma"]), float(s["f_gamma"]), st.probs,
-            max(int(round(s["phi12_rate"] * N)), 1), max(int(round(s["phi3_rate"] * N)), 2), st.archive,
+            *self._phi_sizes(N), st.archive,
             problem.lb, problem.ub, float(s["binomial_rate"]), self.nb, self.bs)
         fU = problem.evaluate(U)
         n_new = max(self._target_size(problem), int(s["n_min"]))
         st.X, st.f, st.ids, st.archive, st.next_id = _fused.generation_select(
             h, st.X, st.f, st.ids, U, fU, F, CR, op, st.MF, st.MCR, st.k, st.archive,
-            int(round(s["archive_rate"] * N)), st.next_id, st.op_successes, bool(s["update_op_probs"]), st.probs,
-            float(s["prob_min"]), float(s["prob_max"]), n_new, int(round(s["archive_rate"] * n_new)))
+            self._archive_cap(N), st.next_id, st.op_successes, bool(s["update_op_probs"]), st.probs,
+            float(s["prob_min"]), float(s["prob_max"]), n_new, self._archive_cap(n_new))
         st.k = (st.k + 1) % st.MF.size
 
     def _update_probs(self, rates: np.ndarray) -> None:
@@ -261,7 +269,7 @@ class MODE(Planner):
         n_new = max(self._target_size(self.problem), int(self.settings["n_min"]))
         if n_new < len(st.X):
             st.X, st.f, st.ids = _k.take(st.X, st.f, st.ids, np.argsort(st.f, kind="stable")[:n_new])
-            cap = int(round(self.settings["archive_rate"] * n_new))
+            cap = self._archive_cap(n_new)
             if len(st.archive) > cap:
                 sel = np.sort(self.rng.choice(len(st.archive), size=cap, replace=False))
                 st.archive = st.archive[sel]

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rp2b.rng_handle import choice_without_replacement, generator_of
+from rp2b.rng_handle import choice_without_replacement, generator_of, rng_handle
 
 from .mode_kernels import (cauchy_arg, cauchy_fill, cauchy_first, draw_generation_counted, make_trials,
                            select_and_update, sort_and_draw_parameters, take)
@@ -162,7 +162,6 @@ def warm_up() -> None:
     if _warm[0]:
         return
     gen = np.random.default_rng(0)          # kept alive while its handle is used
-    from rp2b.rng_handle import rng_handle
     h = rng_handle(gen)
     X = np.zeros((4, 2))
     v = np.ones(4)
