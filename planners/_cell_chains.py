@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from rp2b.compiled import njit
 from rp2b.cost import CostModel
 from rp2b.grid import bresenham_moves, bresenham_start
 from rp2b.kernels import (batch_polyline_eval_bp, batch_spline_samples, path_length, segment_hits_circle,
@@ -44,7 +44,7 @@ __all__ = ["ChainCache", "update_chains", "unstored_ids", "chain_returns", "poly
            "gather_rows", "q_updates_pool", "path_chains", "pack_chains", "action_index"]
 
 
-@numba.njit(cache=True)
+@njit
 def _segment_collides(ax, ay, bx, by, circles, rects):  # pragma: no cover - compiled
     """The segment a -> b meets an obstacle: b strictly inside one, or the segment crosses one."""
     for i in range(circles.shape[0]):
@@ -63,7 +63,7 @@ def _segment_collides(ax, ay, bx, by, circles, rects):  # pragma: no cover - com
     return False
 
 
-@numba.njit(cache=True)
+@njit
 def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):  # pragma: no cover - compiled
     """Cell chains of the spline-sampled paths Q (P, ns, 2) (see the module docstring).
 
@@ -144,7 +144,7 @@ def path_chains(Q, origin, res, nx, ny, goal, circles, rects, four, known_free):
     return buf[:n].copy(), offsets, reached, free
 
 
-@numba.njit(cache=True)
+@njit
 def polyline_lengths(Q):  # pragma: no cover - compiled
     """Length of each polyline Q[p] (P, m, 2), summed segment by segment as the cost kernel does
     (rp2b.kernels._polyline_core), so the same points give the same bits."""
@@ -154,7 +154,7 @@ def polyline_lengths(Q):  # pragma: no cover - compiled
     return out
 
 
-@numba.njit(cache=True)
+@njit
 def action_index(steps):  # pragma: no cover - compiled
     """(3, 3) table: action of the cell step (dx, dy) at [dx + 1, dy + 1], -1 if none."""
     t = -np.ones((3, 3), np.int64)
@@ -163,7 +163,7 @@ def action_index(steps):  # pragma: no cover - compiled
     return t
 
 
-@numba.njit(cache=True)
+@njit
 def pack_chains(cells, offsets, act, goal, backward, blocked, clear):  # pragma: no cover - compiled
     """Packed transition rows (n, 8) of all the chains (columns sx, sy, a, s2x, s2y, done, then r
     and G left NaN), each chain in path order or (``backward``) from the goal end, chains in
@@ -195,7 +195,7 @@ def pack_chains(cells, offsets, act, goal, backward, blocked, clear):  # pragma:
     return T
 
 
-@numba.njit(cache=True)
+@njit
 def lookup_rewards_packed(R, T):  # pragma: no cover - compiled
     """Column 6 of the packed rows from the table R (ny, nx, n_a); the pairs not yet known, each
     once, as rows (ix, iy, a) (their entries are marked pending, +inf)."""
@@ -215,7 +215,7 @@ def lookup_rewards_packed(R, T):  # pragma: no cover - compiled
     return miss[:k]
 
 
-@numba.njit(cache=True)
+@njit
 def store_rewards_packed(R, miss, values, T):  # pragma: no cover - compiled
     """Write the queried rewards into R, then fill the unknown entries of column 6 from R."""
     for k in range(miss.shape[0]):
@@ -226,7 +226,7 @@ def store_rewards_packed(R, miss, values, T):  # pragma: no cover - compiled
             T[t, 6] = R[int(T[t, 1]), int(T[t, 0]), int(T[t, 2])]
 
 
-@numba.njit(cache=True)
+@njit
 def new_chains(X, f, start, goal, t, s, seg, loc, origin, res, nx, ny, goal_cell, circles, rects, four,
                free_only, act, backward, blocked, clear, R, tabulate):  # pragma: no cover - compiled
     """The first half of :meth:`ChainCache.update` in one call, for the new individuals X (P, nd, 2)
@@ -264,7 +264,7 @@ def new_chains(X, f, start, goal, t, s, seg, loc, origin, res, nx, ny, goal_cell
     return ok, sel, T, offsets, reached, miss
 
 
-@numba.njit(cache=True)
+@njit
 def update_chains(X, f, ids, known, free, count, start, goal, t, s, seg, loc, origin, res, nx, ny, goal_cell,
                   circles, rects, four, free_only, act, backward, blocked, clear, R, tabulate):  # pragma: no cover
     """The individuals of the population (X flat (N, 2 nd) or (N, nd, 2), costs f, ids) not in the
@@ -301,7 +301,7 @@ def update_chains(X, f, ids, known, free, count, start, goal, t, s, seg, loc, or
     return nid, sel, T, offsets, reached, miss
 
 
-@numba.njit(cache=True)
+@njit
 def unstored_ids(ids, stored, stored_at, written, capacity, held):  # pragma: no cover - compiled
     """The ids whose chains go into the replay memory now, in population order: those never
     stored, and (``held``) those stored more than ``capacity`` writes before ``written``; each
@@ -325,7 +325,7 @@ def unstored_ids(ids, stored, stored_at, written, capacity, held):  # pragma: no
     return new
 
 
-@numba.njit(cache=True)
+@njit
 def store_chains(T, offsets, reached, gamma, backward, pool, at, sid, start, count):  # pragma: no cover
     """The second half of :meth:`ChainCache.update`: the returns of the packed rows T
     (:func:`chain_returns`), the rows copied into ``pool`` from row ``at`` on, and the start and
@@ -345,7 +345,7 @@ def store_chains(T, offsets, reached, gamma, backward, pool, at, sid, start, cou
         pos += counts[p]
 
 
-@numba.njit(cache=True)
+@njit
 def compact_pool(pool, live, start, count, out):  # pragma: no cover - compiled
     """The rows of the individuals ``live`` into ``out``, one after another, their starts updated;
     returns the rows used."""
@@ -361,7 +361,7 @@ def compact_pool(pool, live, start, count, out):  # pragma: no cover - compiled
     return pos
 
 
-@numba.njit(cache=True)
+@njit
 def known_free_state(known, free, ids):  # pragma: no cover - compiled
     """-1 if an id lies beyond the cache's arrays; else 1 if an id already in the cache has a
     collision-free path, 0 if every id is in the cache and none has, -1 otherwise."""
@@ -501,7 +501,7 @@ class ChainCache:
         return out + (T[:, 7].copy(),) if returns else out
 
 
-@numba.njit(cache=True)
+@njit
 def chain_returns(T, counts, reached, gamma, backward):  # pragma: no cover - compiled
     """Column 7 of the packed rows T: G_t = r_t + gamma * G_{t+1} along each chain, G = r at the
     transition into the goal (terminal); NaN for the chains that do not reach the goal.
@@ -522,7 +522,7 @@ def chain_returns(T, counts, reached, gamma, backward):  # pragma: no cover - co
         lo += k
 
 
-@numba.njit(cache=True)
+@njit
 def gather_rows(pool, start, count):  # pragma: no cover - compiled
     """pool[start[i]:start[i] + count[i]] for every i, one after another."""
     n = 0
@@ -538,7 +538,7 @@ def gather_rows(pool, start, count):  # pragma: no cover - compiled
     return out
 
 
-@numba.njit(cache=True)
+@njit
 def q_updates_pool(Q, pool, start, count, alpha, gamma):  # pragma: no cover - compiled
     """Eq. (19) applied in order to the packed transition rows pool[start[i]:start[i] + count[i]]
     (sx, sy, a, s2x, s2y, done, r, G), i in order, read in place: the arithmetic of
@@ -561,7 +561,7 @@ def q_updates_pool(Q, pool, start, count, alpha, gamma):  # pragma: no cover - c
     return n
 
 
-@numba.njit(cache=True)
+@njit
 def pair_rewards(miss, steps, goal, origin, res, goal_xy, goal_reward, floor, circles, rects, geom, boxes, rx, ry,
                  beta, inv_nobst):  # pragma: no cover - compiled
     """:meth:`RewardTable._values` in one call, for a map problem's :class:`~rp2b.cost.CostModel`

@@ -31,9 +31,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from rp2b.compiled import njit
 from rp2b.rng_handle import choice_without_replacement, generator_of, rng_handle
 
 from .npzfile import save_npz
@@ -46,7 +46,7 @@ BLOCK = 32     # batch entries per block of the backward pass
 _ZERO2, _ONE2 = np.zeros(2), np.ones(2)   # the (unused) input scaling of the cell input
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def _forward(E, b1, W2T, b2, W3T, b3, row, h1, h2, q):  # pragma: no cover - compiled
     """One cell's forward pass; ``W2T``, ``W3T`` are the transposed (input-major) weights
     (:func:`planners.rollout.dense_skip`)."""
@@ -58,7 +58,7 @@ def _forward(E, b1, W2T, b2, W3T, b3, row, h1, h2, q):  # pragma: no cover - com
     dense_skip(W3T, b3, h2, q)
 
 
-@numba.njit(cache=True)
+@njit
 def forward_cells(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
     """Q / scale of the cells ``rows`` (flat indices iy * nx + ix), shape (n, n_a)."""
     out = np.empty((rows.size, b3.size))
@@ -73,11 +73,11 @@ def forward_cells(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
     return out
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit
 def _adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
     """torch.optim.Adam's update of one flat parameter array (no weight decay, no amsgrad).
-    Compiled with NumPy's error model, so that the loop's divisions carry no zero check and the loop
-    runs on vector instructions (about 3.5x faster; IEEE division and square root round the same
+    Compiled with NumPy's error model, as every kernel is (rp2b.compiled), so that the loop's divisions
+    carry no zero check and the loop runs on vector instructions (about 3.5x faster; IEEE division and square root round the same
     either way). No division here can be by zero: each divisor is at least EPS, or 1 - BETA ** step
     with step >= 1."""
     for i in range(p.size):
@@ -87,7 +87,7 @@ def _adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
         p[i] -= (lr / bc1) * m[i] / denom
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit
 def _sparse_adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
     """torch.optim.SparseAdam's update of the rows that have a gradient (its eps placement); the
     error model and the divisors as in :func:`_adam`."""
@@ -98,7 +98,7 @@ def _sparse_adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
         p[i] -= step_size * m[i] / (math.sqrt(v[i]) + EPS)
 
 
-@numba.njit(cache=True)
+@njit
 def _distinct(rows):  # pragma: no cover - compiled
     """The distinct values of ``rows`` in order of first appearance, each entry's index into
     them, and their number (open addressing on a table of at least twice the batch size)."""
@@ -128,7 +128,7 @@ def _distinct(rows):  # pragma: no cover - compiled
     return uniq, slot, nu
 
 
-@numba.njit(cache=True)
+@njit
 def _dense_rows(WT, b, X, out):  # pragma: no cover - compiled
     """out[u] = b + W X[u] for every row u, W given as its transpose WT: each output adds its
     nonzero inputs in index order, as :func:`planners.rollout.dense_skip` does row by row (the
@@ -145,7 +145,7 @@ def _dense_rows(WT, b, X, out):  # pragma: no cover - compiled
                     out[u, j] += xi * WT[i, j]
 
 
-@numba.njit(cache=True)
+@njit
 def _forward_rows(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
     """The activations h1, h2 and the outputs q of the table rows ``rows`` (the batch's distinct
     cells), the same bits as :func:`_forward` row by row, and the transposed weights W2T, W3T."""
@@ -166,7 +166,7 @@ def _forward_rows(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
     return h1, h2, q, W2T, W3T
 
 
-@numba.njit(cache=True)
+@njit
 def _weight_grads(D, X, slot, gW, gb):  # pragma: no cover - compiled
     """Back through a dense layer y = W x + b, the weights' part: gb += D[i] and
     gW += D[i] X[slot[i]]^T over the batch entries i in order (D the output gradients, X the
@@ -182,7 +182,7 @@ def _weight_grads(D, X, slot, gW, gb):  # pragma: no cover - compiled
                     gW[k, j] += g * x[j]
 
 
-@numba.njit(cache=True)
+@njit
 def _input_grads(D, W, DX):  # pragma: no cover - compiled
     """Back through a dense layer, the inputs' part: DX[i] = W^T D[i] for every batch entry i,
     each sum over the outputs k in order, started at +0, zero entries skipped; the loop over the
@@ -198,7 +198,7 @@ def _input_grads(D, W, DX):  # pragma: no cover - compiled
                     DX[i, j] += W[k, j] * g
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def relu_mask(dh, h):  # pragma: no cover - compiled
     """The ReLU's backward step: dh = 0 where the unit was inactive (h <= 0)."""
     for j in range(dh.size):
@@ -206,7 +206,7 @@ def relu_mask(dh, h):  # pragma: no cover - compiled
             dh[j] = 0.0
 
 
-@numba.njit(cache=True)
+@njit
 def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, scale, lr, step):
     """One training step on a batch; returns the loss. ``P`` (E, b1, W2, b2, W3, b3) main network,
     ``T`` the target network, ``M``, ``V`` Adam's moments (shaped like ``P``); ``untried`` (B, n_a)
@@ -299,7 +299,7 @@ def train_kernel(P, T, M, V, rows, a, r, rows2, done, G, untried, q0s, gamma, sc
     return loss
 
 
-@numba.njit(cache=True)
+@njit
 def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, q0s, gamma, scale, lr, step,
                sync, dirty, dirty_rows, n_dirty):  # pragma: no cover - compiled
     """One training step on the replay entries ``idx``: the batch gathered, the untried-action
@@ -347,7 +347,7 @@ def train_step(P, T, M, V, idx, S, A, R, S2, D, G, experienced, untried_target, 
     return loss
 
 
-@numba.njit(cache=True)
+@njit
 def train_batch(handle, size, batch, P, T, M, V, S, A, R, S2, D, G, experienced, untried_target, q0s, gamma, scale,
                 lr, step, sync, dirty, dirty_rows, n_dirty):  # pragma: no cover - compiled
     """:func:`train_step` on a batch of ``min(batch, size)`` replay entries drawn without
@@ -358,7 +358,7 @@ def train_batch(handle, size, batch, P, T, M, V, S, A, R, S2, D, G, experienced,
                       sync, dirty, dirty_rows, n_dirty)
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G):  # pragma: no cover - compiled
     """Slot ``w`` of the replay memory := the chain row pool[u] (cell ``row``, action ``a``)."""
     S[w] = row
@@ -369,7 +369,7 @@ def _write_move(pool, u, nx, returns, w, row, a, S, A, R, S2, D, G):  # pragma: 
     G[w] = pool[u, 7] if returns else np.nan
 
 
-@numba.njit(cache=True)
+@njit
 def remember_pool(pool, start, count, nx, returns, S, A, R, S2, D, G, experienced, pos, held, size,
                   mark=True):  # pragma: no cover - compiled
     """:meth:`CellDQN.remember` of the chain rows pool[start[i]:start[i] + count[i]] (columns sx,

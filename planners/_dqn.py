@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import torch
 from torch import nn
 from torch.nn import functional as F
+
+from rp2b.compiled import njit
 
 from .gridworld import GridWorld
 
@@ -52,7 +53,7 @@ class QNetwork(nn.Module):
 #: input (``dqn_input = "cell"``) is :class:`planners._cell_dqn.CellDQN`.
 
 
-@numba.njit(cache=True)
+@njit
 def push_scaled(S, A, R, S2, D, pos, s, a, r, s2, done, origin, res, lo, span):  # pragma: no cover
     """Write transitions into the ring buffers from ``pos`` on (wrapping around).
 

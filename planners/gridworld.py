@@ -20,9 +20,9 @@ greedy rollout (Algorithm 3) :mod:`planners.rollout`.
 """
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from rp2b.compiled import njit
 from rp2b.grid import rasterize, round_half_away_scalar
 from rp2b.maps import Map
 
@@ -41,7 +41,7 @@ def action_steps(n_actions: int) -> tuple[np.ndarray, np.ndarray]:
     return theta, steps
 
 
-@numba.njit(cache=True)
+@njit
 def random_walk(occ, start, goal, steps, actions):  # pragma: no cover - compiled
     """Mode 1 transitions: from ``start`` take the given actions (one per step).
 
@@ -73,7 +73,7 @@ T_SX, T_SY, T_A, T_R, T_S2X, T_S2Y, T_DONE, T_VALID = range(8)
 T_COLS = 8
 
 
-@numba.njit(cache=True)
+@njit
 def cell_index(p, o, res, n):  # pragma: no cover - compiled
     """Cell index of coordinate p: MATLAB round((p - o) / res), clipped to [0, n - 1]."""
     c = int(round_half_away_scalar((p - o) / res))
@@ -84,7 +84,7 @@ def cell_index(p, o, res, n):  # pragma: no cover - compiled
     return c
 
 
-@numba.njit(cache=True)
+@njit
 def path_pairs(X, origin, res, nx, ny, start, goal, occ):  # pragma: no cover - compiled
     """Consecutive cell pairs of the paths [start, w_1..w_nd, goal], rows of X = (x1, y1, ...).
 
@@ -136,7 +136,7 @@ def path_pairs(X, origin, res, nx, ny, start, goal, occ):  # pragma: no cover - 
     return T, D, kind, moves[:n_moves]
 
 
-@numba.njit(cache=True)
+@njit
 def fill_rewards(T, kind, actions, moves, seg, origin, res, goal_xy, goal_reward, refused,
                  floor):  # pragma: no cover - compiled
     """Actions and rewards into the packed rows T (P, K, 8) (Eqs. 16-18).
@@ -165,7 +165,7 @@ def fill_rewards(T, kind, actions, moves, seg, origin, res, goal_xy, goal_reward
         T[p, k, T_R] = r if r > floor or r != r else floor
 
 
-@numba.njit(cache=True)
+@njit
 def gather_cached(ids, cache_ids, cache_T, K):  # pragma: no cover - compiled
     """Rows of the cache (ids sorted ascending) for the individuals ``ids``.
 
@@ -189,7 +189,7 @@ def gather_cached(ids, cache_ids, cache_T, K):  # pragma: no cover - compiled
     return T, miss[:n_miss]
 
 
-@numba.njit(cache=True)
+@njit
 def scatter_rows(T, rows, new):  # pragma: no cover - compiled
     """T[rows[i]] = new[i]."""
     K = T.shape[1]
@@ -199,7 +199,7 @@ def scatter_rows(T, rows, new):  # pragma: no cover - compiled
                 T[rows[i], k, c] = new[i, k, c]
 
 
-@numba.njit(cache=True)
+@njit
 def valid_transitions(T):  # pragma: no cover - compiled
     """The valid transitions of the packed rows, in population then pair order:
     s (n, 2), a (n,), r (n,), s' (n, 2), done (n,)."""
@@ -229,7 +229,7 @@ def valid_transitions(T):  # pragma: no cover - compiled
     return s, a, r, s2, done
 
 
-@numba.njit(cache=True)
+@njit
 def _interp_cells(cells, n, origin, res, u):  # pragma: no cover - compiled
     """Centres of cells[:n] interpolated at the visit positions u (np.interp's arithmetic on the
     grid 0..n-1: slope (p[j+1] - p[j]) / 1, value slope * (u - j) + p[j], the last point exact)."""
@@ -248,7 +248,7 @@ def _interp_cells(cells, n, origin, res, u):  # pragma: no cover - compiled
     return out
 
 
-@numba.njit(cache=True)
+@njit
 def _visit_positions(n, nd):  # pragma: no cover - compiled
     """np.linspace(0.0, n - 1, nd), the same arithmetic: k * ((n - 1) / (nd - 1)) + 0.0, the last
     value exactly n - 1 (nd = 1: [0.0]); n >= 2."""
@@ -264,7 +264,7 @@ def _visit_positions(n, nd):  # pragma: no cover - compiled
     return u
 
 
-@numba.njit(cache=True)
+@njit
 def resample_visits(cells, n, origin, res, nd):  # pragma: no cover - compiled
     """nd waypoints along the centres of the n >= 2 visited cells: :func:`resample_cells`'s
     np.linspace and np.interp arithmetic in one compiled call."""

@@ -23,8 +23,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.rng_handle import choice_without_replacement, generator_of, rng_handle
 
 from .mode_kernels import (cauchy_arg, cauchy_fill, cauchy_first, draw_generation_counted, make_trials,
@@ -36,7 +36,7 @@ __all__ = ["generation_trials", "generation_select", "libm_transcendentals"]
 _NUMPY_SIMD_FEATURES = ("AVX512F", "AVX512_SKX")
 
 
-@njit(cache=True)
+@njit
 def _tan(a):  # pragma: no cover - compiled
     out = np.empty(a.size)
     for i in range(a.size):
@@ -44,7 +44,7 @@ def _tan(a):  # pragma: no cover - compiled
     return out
 
 
-@njit(cache=True)
+@njit
 def _log(a):  # pragma: no cover - compiled
     """The natural log of each entry, -inf at 0 (as NumPy's, whose warning the core silences)."""
     out = np.empty(a.size)
@@ -81,7 +81,7 @@ def libm_transcendentals() -> bool:
     return _checked[0]
 
 
-@njit(cache=True)
+@njit
 def generation_trials(handle, X, f, ids, MF, MCR, cr_sigma, f_gamma, probs, n_phi12, n_phi3, A, lb, ub,
                       brate, nb, bs):  # pragma: no cover - compiled
     """The generation up to its scoring, as :meth:`MODE._generation` makes it: the population
@@ -103,7 +103,7 @@ def generation_trials(handle, X, f, ids, MF, MCR, cr_sigma, f_gamma, probs, n_ph
     return X2, f2, ids2, U, F1, CR, op, counts
 
 
-@njit(cache=True)
+@njit
 def _update_probs(rates, probs, lo, hi):  # pragma: no cover - compiled
     """:meth:`MODE._update_probs` in place on ``probs``: Python's float arithmetic, its ``max`` and
     ``min`` (the first argument unless the second is larger / smaller)."""
@@ -130,7 +130,7 @@ def _update_probs(rates, probs, lo, hi):  # pragma: no cover - compiled
         probs[i] = p[i] / tot
 
 
-@njit(cache=True)
+@njit
 def generation_select(handle, X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id, op_succ, update_probs,
                       probs, prob_min, prob_max, n_new, cap_new):  # pragma: no cover - compiled
     """The generation after its scoring: :func:`select_and_update` (in place on X, f, ids, MF,

@@ -23,8 +23,8 @@ formulation.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.rng_handle import generator_of, rng_handle
 
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
@@ -35,7 +35,7 @@ __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select
 _PW_BLOCK = 128
 
 
-@njit(cache=True)
+@njit
 def _pw_block(a, lo, n):
     """numpy's pairwise_sum for n <= 128: sequential below 8, else eight partial sums."""
     if n < 8:
@@ -71,7 +71,7 @@ def _pw_block(a, lo, n):
     return res
 
 
-@njit(cache=True)
+@njit
 def pairwise_sum(a):
     """``a.sum()`` of a 1-d float64 array, in numpy's order (identity 0.0, then pairwise).
 
@@ -122,13 +122,13 @@ def pairwise_sum(a):
     return 0.0 + vals[0]
 
 
-@njit(cache=True)
+@njit
 def _pmax(a, b):
     """Python's ``max(a, b)`` (a unless b > a)."""
     return b if b > a else a
 
 
-@njit(cache=True)
+@njit
 def _npmax(a, b):
     """``np.maximum(a, b)`` for scalars (NaN propagates)."""
     if a != a:
@@ -138,7 +138,7 @@ def _npmax(a, b):
     return a if a >= b else b
 
 
-@njit(cache=True)
+@njit
 def clashes(r, a1, a2, n_avoid):
     """Rows i where r[i] == i, or (n_avoid >= 2) r[i] == a1[i], or (n_avoid >= 3) r[i] == a2[i]."""
     n = r.size
@@ -152,7 +152,7 @@ def clashes(r, a1, a2, n_avoid):
     return out[:c]
 
 
-@njit(cache=True)
+@njit
 def clip_cr(draw, mcr):
     """``np.clip(draw, 0, 1)``, then 0 where the memory slot is terminal (mcr == -1)."""
     n = draw.size
@@ -170,7 +170,7 @@ def clip_cr(draw, mcr):
     return out
 
 
-@njit(cache=True)
+@njit
 def bad_f(F):
     """Rows with F <= 0 (to be redrawn)."""
     n = F.size
@@ -183,7 +183,7 @@ def bad_f(F):
     return out[:c]
 
 
-@njit(cache=True)
+@njit
 def make_trials(X, A, F, CR, op, phi12, phi3, r1, r2, r3, lb, ub, brand, brate,
                 mrand, jrand, start, log_u, log_cr, bs):
     """Mutation, bound repair and block crossover of one generation; returns the trials U.
@@ -259,7 +259,7 @@ def make_trials(X, A, F, CR, op, phi12, phi3, r1, r2, r3, lb, ub, brand, brate,
     return U
 
 
-@njit(cache=True)
+@njit
 def select_and_update(X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id,
                       op_succ, n_ops, do_rates):
     """Rates, memory update, selection and archive of one generation (in place where noted).
@@ -357,13 +357,13 @@ def select_and_update(X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id,
     return rates, nbt, newA, next_id
 
 
-@njit(cache=True)
+@njit
 def centroid_diversity(X, diag):
     """:func:`diversity` around the centroid ``X.mean(axis=0)``."""
     return diversity(X, column_mean(X), diag)
 
 
-@njit(cache=True)
+@njit
 def column_mean(X):
     """``X.mean(axis=0)``: numpy reduces a C-contiguous array over axis 0 row by row
     (sequential sums per column), then divides by the row count; a single column
@@ -381,7 +381,7 @@ def column_mean(X):
     return out
 
 
-@njit(cache=True)
+@njit
 def diversity(X, centre, diag):
     """mean_i ||X_i - centre|| / diag, with numpy's norm (row sums pairwise) and mean."""
     N, D = X.shape
@@ -433,7 +433,7 @@ def warm_up() -> None:
     _warm[0] = True
 
 
-@njit(cache=True)
+@njit
 def cauchy_arg(r):
     """np.pi * (r - 0.5), the argument of the Cauchy draw's tangent."""
     out = np.empty(r.size)
@@ -442,7 +442,7 @@ def cauchy_arg(r):
     return out
 
 
-@njit(cache=True)
+@njit
 def cauchy_fill(F, muF, gamma, tan_v, rows):
     """F[rows[j]] = muF[rows[j]] + gamma * tan_v[j] ; returns rows with F <= 0."""
     n = tan_v.size
@@ -452,7 +452,7 @@ def cauchy_fill(F, muF, gamma, tan_v, rows):
     return bad_f(F)
 
 
-@njit(cache=True)
+@njit
 def take(X, f, ids, rows):
     """(X[rows], f[rows], ids[rows]) for an index array rows."""
     n = rows.size
@@ -469,7 +469,7 @@ def take(X, f, ids, rows):
     return X2, f2, ids2
 
 
-@njit(cache=True)
+@njit
 def draw_parameters(handle, N, MF, MCR, cr_sigma):
     """The first draws of a generation: memory slots, CR and the Cauchy uniforms of F.
 
@@ -492,7 +492,7 @@ def draw_parameters(handle, N, MF, MCR, cr_sigma):
     return clip_cr(draw, mcr), muF, cauchy_arg(rng.random(N))
 
 
-@njit(cache=True)
+@njit
 def draw_distinct(rng, N, high, a1, a2, n_avoid):
     """Indices in [0, high), one per row i, different from i and (n_avoid >= 2) a1[i],
     (n_avoid >= 3) a2[i]; clashing rows are redrawn together, one ``integers`` call
@@ -507,7 +507,7 @@ def draw_distinct(rng, N, high, a1, a2, n_avoid):
     return r
 
 
-@njit(cache=True)
+@njit
 def draw_generation(handle, N, probs, n_phi12, n_phi3, n_archive, nb):
     """The remaining draws of a generation (``handle`` as in :func:`draw_parameters`), in this
     order: the operator of every
@@ -534,7 +534,7 @@ def draw_generation(handle, N, probs, n_phi12, n_phi3, n_archive, nb):
     return op, phi12, phi3, r1, r2, r3, brand, mrand, jrand, start, u
 
 
-@njit(cache=True)
+@njit
 def clip_box(x, lb, ub):
     """``np.clip(x, lb, ub)`` for 1-d arrays (NaN stays NaN)."""
     out = np.empty(x.size)
@@ -548,7 +548,7 @@ def clip_box(x, lb, ub):
     return out
 
 
-@njit(cache=True)
+@njit
 def fd_rows(x, ub, step):
     """Forward-difference points of the local search: h = step * max(1, |x|), negated
     where x + h would pass ub, and rows = x[None, :] + diag(h) (as numpy adds them)."""
@@ -565,7 +565,7 @@ def fd_rows(x, ub, step):
     return h, rows
 
 
-@njit(cache=True)
+@njit
 def sort_and_draw_parameters(handle, X, f, ids, MF, MCR, cr_sigma):
     """A generation's first compiled call: the population sorted by cost (``take`` of the stable
     argsort, as ``np.argsort(f, kind="stable")``: ties keep their order) and then
@@ -575,7 +575,7 @@ def sort_and_draw_parameters(handle, X, f, ids, MF, MCR, cr_sigma):
     return X2, f2, ids2, CR, muF, arg
 
 
-@njit(cache=True)
+@njit
 def cauchy_first(muF, gamma, tan_v):
     """F = muF + gamma * tan_v (:func:`cauchy_fill` on every row of a new array) and its rows with
     F <= 0."""
@@ -583,7 +583,7 @@ def cauchy_first(muF, gamma, tan_v):
     return F, cauchy_fill(F, muF, gamma, tan_v, np.arange(muF.size))
 
 
-@njit(cache=True)
+@njit
 def draw_generation_counted(handle, F, CR, probs, n_phi12, n_phi3, n_archive, nb):
     """The generation's second compiled call: ``np.minimum(F, 1.0)``, CR sorted in place (as
     ``CR.sort()``), :func:`draw_generation` and the operators' counts (``np.bincount(op,

@@ -3,8 +3,9 @@ since each update may read the one before) and the greedy rollout of the learned
 """
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from rp2b.compiled import njit
 
 from .gridworld import GridWorld
 from .npzfile import save_npz
@@ -12,7 +13,7 @@ from .npzfile import save_npz
 __all__ = ["QTable", "q_updates"]
 
 
-@numba.njit(cache=True)
+@njit
 def q_updates(Q, s, a, r, s2, done, alpha, gamma):  # pragma: no cover - compiled
     """Eq. (19) applied sequentially to the transitions (s, a, r, s2, done).
 

@@ -6,8 +6,9 @@ rollout never re-enters a cell) and on a Q-network evaluated at the visited cell
 """
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from rp2b.compiled import njit
 
 #: outcome of one cell step (:func:`step`)
 MOVED, REFUSED, AT_GOAL = 0, 1, 2
@@ -15,7 +16,7 @@ MOVED, REFUSED, AT_GOAL = 0, 1, 2
 __all__ = ["MOVED", "REFUSED", "AT_GOAL", "step", "greedy_rollout", "greedy_rollout_fresh", "greedy_rollout_net", "dense_skip", "relu"]
 
 
-@numba.njit(cache=True)
+@njit
 def step(cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
     """One step of action ``a`` from cell (cx, cy): the new cell and the outcome.
 
@@ -33,7 +34,7 @@ def step(cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
     return jx, jy, MOVED
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def _argmax(q):  # pragma: no cover - compiled
     """The first index of the largest value."""
     best = 0
@@ -43,7 +44,7 @@ def _argmax(q):  # pragma: no cover - compiled
     return best
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def _advance(out, n, cx, cy, a, steps, goal, occ):  # pragma: no cover - compiled
     """Action ``a``'s move (:func:`step`), the new cell appended to ``out`` when the robot moved (not
     when it reached the goal or the move was refused). Returns (cx, cy, n, outcome)."""
@@ -55,7 +56,7 @@ def _advance(out, n, cx, cy, a, steps, goal, occ):  # pragma: no cover - compile
     return cx, cy, n, outcome
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def _fresh_advance(out, n, cx, cy, b, steps, goal, seen, stamp):  # pragma: no cover - compiled
     """Action ``b``'s move in a rollout that never re-enters a cell: the new cell is marked seen and
     appended to ``out``, unless it is the goal. Returns (cx, cy, n, reached the goal)."""
@@ -70,7 +71,7 @@ def _fresh_advance(out, n, cx, cy, b, steps, goal, seen, stamp):  # pragma: no c
     return cx, cy, n, False
 
 
-@numba.njit(cache=True)
+@njit
 def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover - compiled
     """Algorithm 3: argmax-Q moves from ``start`` for at most ``max_steps`` steps.
 
@@ -88,7 +89,7 @@ def greedy_rollout(Q, occ, start, goal, steps, max_steps):  # pragma: no cover -
     return out, n, False
 
 
-@numba.njit(cache=True)
+@njit
 def _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp):  # pragma: no cover - compiled
     """The best-valued action from (cx, cy) whose cell is on the grid, not blocked and not seen
     in this rollout (``seen[iy, ix] == stamp``); -1 when there is none. Ties go to the lowest index."""
@@ -110,7 +111,7 @@ def _fresh_action(q, cx, cy, steps, goal, blocked, seen, stamp):  # pragma: no c
     return best
 
 
-@numba.njit(cache=True)
+@njit
 def greedy_rollout_fresh(Q, blocked, start, goal, steps, max_steps, seen, stamp):  # pragma: no cover
     """Algorithm 3 without re-entering a visited cell: at every step the best-valued action
     whose cell is free and new; the rollout fails when no such action is left (or after
@@ -130,7 +131,7 @@ def greedy_rollout_fresh(Q, blocked, start, goal, steps, max_steps, seen, stamp)
     return out, n, False
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def dense_skip(WT, b, x, out):  # pragma: no cover - compiled
     """out = b + W x for a dense layer given as its transpose WT (inputs x outputs): each output
     adds its inputs in index order, the inner loop running over the outputs; inputs equal to 0
@@ -145,7 +146,7 @@ def dense_skip(WT, b, x, out):  # pragma: no cover - compiled
                 out[j] += xi * WT[i, j]
 
 
-@numba.njit(cache=True, inline="always")
+@njit(inline="always")
 def relu(v):  # pragma: no cover - compiled
     """max(v, 0) in place (NaN and -0.0 become +0.0)."""
     for j in range(v.size):
@@ -153,7 +154,7 @@ def relu(v):  # pragma: no cover - compiled
             v[j] = 0.0
 
 
-@numba.njit(cache=True)
+@njit
 def greedy_rollout_net(W1, b1, W2, b2, W3, b3, lo, span, origin, res, blocked, start, goal, steps,
                        max_steps, cell_input, fresh, seen, stamp, known, q_untried):  # pragma: no cover
     """Algorithm 3 on a two-hidden-layer ReLU network, evaluated at the visited cells.

@@ -23,8 +23,9 @@ from __future__ import annotations
 from functools import cache
 from typing import Callable
 
-import numba
 import numpy as np
+
+from rp2b.compiled import njit
 
 __all__ = ["minimize_slsqp", "compiled_step_available"]
 
@@ -47,7 +48,7 @@ def _scalar(fx):
     return fx if np.isscalar(fx) else np.asarray(fx).item()
 
 
-@numba.njit(cache=True)
+@njit
 def same_values(a: np.ndarray, b: np.ndarray) -> bool:
     """``np.array_equal(a, b)`` for two 1-D float arrays of one length (NaN equals nothing), in
     under a microsecond instead of about three."""

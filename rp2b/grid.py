@@ -23,8 +23,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from .compiled import njit
 from .maps import Circle, Map
 
 __all__ = ["OccupancyGrid", "rasterize", "DEFAULT_RESOLUTION", "DEFAULT_OUTSIDE_VALUE", "round_half_away",
@@ -123,7 +123,7 @@ def round_half_away(u) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- Bresenham's line
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def round_half_away_scalar(u):
     """:func:`round_half_away` of one number, compiled (for the kernels)."""
     a = abs(u)
@@ -133,7 +133,7 @@ def round_half_away_scalar(u):
     return -r if u < 0 else r
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def bresenham_start(x0, y0, x1, y1):
     """The state of Bresenham's line from cell (x0, y0) to (x1, y1): (dx, dy, sx, sy, err).
 
@@ -148,7 +148,7 @@ def bresenham_start(x0, y0, x1, y1):
     return dx, dy, (1 if x0 < x1 else -1), (1 if y0 < y1 else -1), dx + dy
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def bresenham_moves(err, dx, dy):
     """One step of Bresenham's line: whether it moves in x, whether in y, and the error term after it."""
     e2 = 2 * err
@@ -161,7 +161,7 @@ def bresenham_moves(err, dx, dy):
     return mx, my, err
 
 
-@njit(cache=True)
+@njit
 def _bresenham_into(x0, y0, x1, y1, out):
     """Cells of Bresenham's line from (x0, y0) to (x1, y1), both included, into out; returns the count."""
     dx, dy, sx, sy, err = bresenham_start(x0, y0, x1, y1)

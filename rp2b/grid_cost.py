@@ -10,8 +10,8 @@ free). A point's cell is Eq. (5)'s (:meth:`rp2b.grid.OccupancyGrid.cell_of`).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .compiled import njit
 from .grid import (DEFAULT_OUTSIDE_VALUE, DEFAULT_RESOLUTION, OccupancyGrid, bresenham_moves, bresenham_start,
                    rasterize, round_half_away_scalar)
 from .kernels import path_length
@@ -21,14 +21,14 @@ from .spline import as_population
 __all__ = ["grid_polyline_cost", "GridCostModel"]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _value(pen, ix, iy, outside):
     if 0 <= ix < pen.shape[1] and 0 <= iy < pen.shape[0]:
         return pen[iy, ix]
     return outside
 
 
-@njit(cache=True)
+@njit
 def _line_mean(pen, x0, y0, x1, y1, outside):
     """Mean of pen over the Bresenham cells from (x0, y0) to (x1, y1) (Eq. 7)."""
     dx, dy, sx, sy, err = bresenham_start(x0, y0, x1, y1)
@@ -48,7 +48,7 @@ def _line_mean(pen, x0, y0, x1, y1, outside):
             y += sy
 
 
-@njit(cache=True)
+@njit
 def _grid_batch(Q, ox, oy, res, pen, outside, beta, cost, length, penalty):
     """Eqs. (5)-(8) for P polylines Q (P, m, 2) on the penalty grid pen = M/100, in place."""
     P = Q.shape[0]

@@ -2,8 +2,8 @@
 
 These are the hot path of every waypoint planner: a whole population of
 waypoint vectors is smoothed and scored in one call. They are compiled once
-and cached on disk (``cache=True``), so a new process loads them instead of
-recompiling. :mod:`rp2b.cost` holds the readable scalar reference that these
+and cached on disk, with NumPy's error model (:mod:`rp2b.compiled`: no zero
+test before a division), so a new process loads them instead of recompiling. :mod:`rp2b.cost` holds the readable scalar reference that these
 kernels are tested against.
 
 Obstacle arrays:
@@ -35,7 +35,10 @@ How the batch evaluator is organised (``docs/cost.md``):
   accumulated in the same order as a plain loop over all points, so skipping
   the far pairs (whose points have zero violation) changes no bit of the result.
 No kernel uses fastmath: reassociation or contraction to FMA would change the
-rounding that the reference vectors pin down.
+rounding that the reference vectors pin down. No divisor in the scoring can be
+zero for finite waypoints (the spline's parameter grid has distinct knots, every
+obstacle has a positive radius or size, the violation divides by the sample
+count).
 """
 from __future__ import annotations
 
@@ -43,9 +46,10 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import njit
 from numba.core import types
 from numba.extending import intrinsic
+
+from .compiled import njit
 
 __all__ = ["polyline_eval", "spline_samples", "sample_intervals", "spline_factors", "broad_phase",
            "batch_spline_eval", "batch_polyline_eval", "batch_spline_eval_bp", "batch_polyline_eval_bp",
@@ -76,17 +80,17 @@ def _trailing_zeros(typingctx, x):
     return types.int64(x), codegen
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _orient(ax, ay, bx, by, px, py):
     return (px - ax) * (by - ay) - (py - ay) * (bx - ax)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _on_segment(ax, ay, bx, by, px, py):
     return (min(ax, bx) <= px <= max(ax, bx)) and (min(ay, by) <= py <= max(ay, by))
 
 
-@njit(cache=True)
+@njit
 def _segments_intersect(p1x, p1y, p2x, p2y, p3x, p3y, p4x, p4y):
     d1 = _orient(p3x, p3y, p4x, p4y, p1x, p1y)
     d2 = _orient(p3x, p3y, p4x, p4y, p2x, p2y)
@@ -105,7 +109,7 @@ def _segments_intersect(p1x, p1y, p2x, p2y, p3x, p3y, p4x, p4y):
     return False
 
 
-@njit(cache=True)
+@njit
 def segment_hits_circle(ax, ay, bx, by, cx, cy, r):
     if max(ax, bx) < cx - r or min(ax, bx) > cx + r or max(ay, by) < cy - r or min(ay, by) > cy + r:
         return False
@@ -125,7 +129,7 @@ def segment_hits_circle(ax, ay, bx, by, cx, cy, r):
     return (0.0 <= t1 <= 1.0) or (0.0 <= t2 <= 1.0)
 
 
-@njit(cache=True)
+@njit
 def segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
     if max(ax, bx) < x0 or min(ax, bx) > x1 or max(ay, by) < y0 or min(ay, by) > y1:
         return False
@@ -140,7 +144,7 @@ def segment_hits_rect(ax, ay, bx, by, x0, x1, y0, y1):
     return False
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _segment_hits_rect_boundary(ax, ay, bx, by, x0, x1, y0, y1):
     """The closed segment meets an edge of the rectangle.
 
@@ -165,7 +169,7 @@ def _segment_hits_rect_boundary(ax, ay, bx, by, x0, x1, y0, y1):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _cell(v, g0, inv, n):
     """Grid column/row of coordinate v, clamped to [0, n-1] (NaN -> 0).
 
@@ -180,7 +184,7 @@ def _cell(v, g0, inv, n):
     return 0
 
 
-@njit(cache=True)
+@njit
 def broad_phase(circles, rects, cells=GRID_CELLS):
     """Per-map broad-phase tables ``(geom, boxes, rx, ry)``.
 
@@ -242,14 +246,14 @@ def broad_phase(circles, rects, cells=GRID_CELLS):
     return geom, boxes, rx, ry
 
 
-@njit(cache=True)
+@njit
 def _pair_scratch(m, nb):
     """Scratch for the candidate pairs of a polyline of m points and nb obstacles."""
     n = max(m - 1, 1) * max(nb, 1)
     return np.empty(n, np.int64), np.empty(n, np.int64)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def path_length(Q, p):
     """Length of the polyline Q[p] of a (P, m, 2) array, summed segment by segment in the order
     of :func:`_polyline_core`, so the same points give the same bits."""
@@ -261,7 +265,7 @@ def path_length(Q, p):
     return L
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _length(qx, qy, d):
     """Length of the polyline (qx, qy): the segments' lengths first (a loop without a dependency,
     so its square roots run on vector instructions), then their sum in segment order, as in the
@@ -278,7 +282,7 @@ def _length(qx, qy, d):
     return L
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _circle_depth(px, py, cx, cy, r):
     """The violation of the point (px, py) for the circle (cx, cy, r): 1 - distance / r inside it,
     else 0."""
@@ -288,7 +292,7 @@ def _circle_depth(px, py, cx, cy, r):
     return v if v > 0.0 else 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _rect_depth(px, py, x0, x1, y0, y1, hw, hh):
     """The depth of a point inside the rectangle [x0, x1] x [y0, y1] of half-sizes (hw, hh): its
     distance to the nearest side over that side's half-size (the caller tests that it lies
@@ -296,7 +300,7 @@ def _rect_depth(px, py, x0, x1, y0, y1, hw, hh):
     return min(min(px - x0, x1 - px) / hw, min(py - y0, y1 - py) / hh)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _end_point(gx, gy, circles, rects, acc):
     """Start every obstacle's sum in ``acc`` with the violation of the polyline's last point (gx, gy),
     which has no outgoing segment."""
@@ -314,7 +318,7 @@ def _end_point(gx, gy, circles, rects, acc):
         acc[nc + b] = v
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _circle_pair(ax, ay, ex, ey, cx, cy, r):
     """What the segment (a, e) adds to a circle's sum: 1 if it meets the circle, else the depth of
     its first point if that lies inside, else 0 (adding 0 to a sum that is never negative leaves its
@@ -324,7 +328,7 @@ def _circle_pair(ax, ay, ex, ey, cx, cy, r):
     return _circle_depth(ax, ay, cx, cy, r)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _violation_sum(acc, nb, m):
     """The violation of a polyline of m points: the obstacles' sums ``acc[:nb]``, each divided by
     m, added in obstacle order."""
@@ -334,7 +338,7 @@ def _violation_sum(acc, nb, m):
     return V
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _rect_pair(ax, ay, ex, ey, x0, x1, y0, y1, hw, hh):
     """What the segment (a, e) adds to a rectangle's sum: 1 if it meets the rectangle's boundary
     (segment_hits_rect's test written branch-free: the same products, so the same decisions), else
@@ -354,7 +358,7 @@ def _rect_pair(ax, ay, ex, ey, x0, x1, y0, y1, hw, hh):
     return 1.0 if hit else (depth if inside else 0.0)
 
 
-@njit(cache=True)
+@njit
 def _polyline_flat(qx, qy, circles, rects, boxes, flags, acc, sb):
     """:func:`_polyline_core` without the grid: the segments' boxes once, then for each obstacle in
     turn the box test against every segment (a loop without branches, on vector instructions), and
@@ -421,7 +425,7 @@ def _polyline_flat(qx, qy, circles, rects, boxes, flags, acc, sb):
     return L, _violation_sum(acc, nb, m)
 
 
-@njit(cache=True)
+@njit
 def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb):
     """(length, violation summed over obstacles) of the polyline (qx, qy).
 
@@ -444,7 +448,7 @@ def _polyline_core(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
     return _polyline_grid(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb)
 
 
-@njit(cache=True)
+@njit
 def _polyline_grid(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, pair_b, acc, sb):
     """:func:`_polyline_core` with the grid broad phase: each segment's candidate obstacles from the
     grid's bit sets, then the box test; the pairs listed in the order (segment, obstacle), then the
@@ -511,7 +515,7 @@ def _polyline_grid(qx, qy, circles, rects, geom, boxes, rx, ry, ix, iy, pair_j, 
     return L, _violation_sum(acc, nb, m)
 
 
-@njit(cache=True)
+@njit
 def polyline_eval(Q, circles, rects):
     """(length, violation summed over obstacles) of one polyline Q (m, 2)."""
     m = Q.shape[0]
@@ -526,7 +530,7 @@ def polyline_eval(Q, circles, rects):
                           np.empty(m, np.int64), pair_j, pair_b, np.empty(boxes.shape[0]), np.empty((4, m)))
 
 
-@njit(cache=True)
+@njit
 def sample_intervals(t, s):
     """For each sample s_j, its interval i (t_i <= s_j < t_i+1, the last sample
     in the last interval, as ``ppval``) and local coordinate s_j - t_i."""
@@ -542,7 +546,7 @@ def sample_intervals(t, s):
     return seg, loc
 
 
-@njit(cache=True)
+@njit
 def spline_samples(P, t, s, seg, loc, Q, coef, work):
     """Not-a-knot spline through P (k, 2) at parameters t, sampled at s, into Q (ns, 2).
 
@@ -616,7 +620,7 @@ def spline_samples(P, t, s, seg, loc, Q, coef, work):
             Q[j, dim] = ((coef[i, 0] * x + coef[i, 1]) * x + coef[i, 2]) * x + coef[i, 3]
 
 
-@njit(cache=True)
+@njit
 def spline_factors(t):
     """Elimination factors of the not-a-knot slope system on the grid t (k >= 4).
 
@@ -653,7 +657,7 @@ def spline_factors(t):
     return dx, w, dia, sup, r0, rn
 
 
-@njit(cache=True)
+@njit
 def _block_scratch(P, k, ns):
     """Block size (paths per spline block) and the scratch arrays of :func:`_spline_block`."""
     B = max(min(P, PATH_BLOCK), 1)
@@ -662,7 +666,7 @@ def _block_scratch(P, k, ns):
             np.empty((k - 1, D)), np.empty((ns, D)), np.empty((B, 2, ns)))
 
 
-@njit(cache=True)
+@njit
 def _spline_setup(t, P, k, ns):
     """The factors of the spline system at the parameters t (:func:`spline_factors`) and the block
     size and scratch (:func:`_block_scratch`): what a block loop over P paths of k points needs."""
@@ -671,7 +675,7 @@ def _spline_setup(t, P, k, ns):
     return dx, w, dia, sup, r0, rn, B, F, dv, R, C0, C1, T, Qs
 
 
-@njit(cache=True)
+@njit
 def _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, dv, R, C0, C1, T, Qs):
     """Spline samples of paths p0 .. p0+pb-1 of X into Qs[q, dim, j] (k >= 4).
 
@@ -746,7 +750,7 @@ def _spline_block(X, p0, pb, start, goal, dx, w, dia, sup, r0, rn, seg, loc, F, 
             Qs[q, 1, j] = T[j, pb + q]
 
 
-@njit(cache=True)
+@njit
 def _short_path_scratch(k, start, goal):
     """Point array (k, 2) with the start and goal in place, and the work arrays of
     :func:`spline_samples`, for paths of k < 4 points (scored one by one)."""
@@ -758,7 +762,7 @@ def _short_path_scratch(k, start, goal):
     return Pf, np.empty((k - 1, 4)), np.empty((6, k))
 
 
-@njit(cache=True)
+@njit
 def _load_waypoints(Pf, X, p):
     """Path p's waypoints X[p] (nd, 2) into the interior rows of Pf."""
     for i in range(X.shape[1]):
@@ -766,7 +770,7 @@ def _load_waypoints(Pf, X, p):
         Pf[i + 1, 1] = X[p, i, 1]
 
 
-@njit(cache=True)
+@njit
 def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, boxes, rx, ry,
                          beta, inv_nobst, cost, length, violation):
     """:func:`batch_spline_eval` with the map's :func:`broad_phase` tables given."""
@@ -810,7 +814,7 @@ def batch_spline_eval_bp(X, start, goal, t, s, seg, loc, circles, rects, geom, b
             cost[p] = L * (1.0 + beta * V)
 
 
-@njit(cache=True)
+@njit
 def batch_spline_eval(X, start, goal, t, s, seg, loc, circles, rects, beta, inv_nobst, cost, length, violation):
     """Score a population X (P, nd, 2) of interior waypoints in place.
 
@@ -827,7 +831,7 @@ def batch_spline_eval(X, start, goal, t, s, seg, loc, circles, rects, beta, inv_
                          beta, inv_nobst, cost, length, violation)
 
 
-@njit(cache=True)
+@njit
 def batch_polyline_eval_bp(Q, circles, rects, geom, boxes, rx, ry, beta, inv_nobst, cost, length, violation):
     """:func:`batch_polyline_eval` with the map's :func:`broad_phase` tables given."""
     m = Q.shape[1]
@@ -849,14 +853,14 @@ def batch_polyline_eval_bp(Q, circles, rects, geom, boxes, rx, ry, beta, inv_nob
         cost[p] = L * (1.0 + beta * V)
 
 
-@njit(cache=True)
+@njit
 def batch_polyline_eval(Q, circles, rects, beta, inv_nobst, cost, length, violation):
     """Score P polylines of equal length, Q (P, m, 2), in place."""
     geom, boxes, rx, ry = broad_phase(circles, rects)
     batch_polyline_eval_bp(Q, circles, rects, geom, boxes, rx, ry, beta, inv_nobst, cost, length, violation)
 
 
-@njit(cache=True)
+@njit
 def batch_spline_samples(X, start, goal, t, s, seg, loc, out):
     """The ns spline samples of every path of X (P, nd, 2) into out (P, ns, 2).
 
@@ -884,7 +888,7 @@ def batch_spline_samples(X, start, goal, t, s, seg, loc, out):
                 out[p0 + q, j, 1] = Qs[q, 1, j]
 
 
-@njit(cache=True)
+@njit
 def record_batch(cost, best_at, fes, best):
     """The problem's best-so-far record of a batch's costs (:meth:`rp2b.problem.Problem._record`):
     ``best_at[fes + k]`` = the running minimum of ``best`` and cost[0..k] with ``np.minimum``'s
@@ -910,7 +914,7 @@ def record_batch(cost, best_at, fes, best):
     return i if cost[i] < best else -1
 
 
-@njit(cache=True)
+@njit
 def score_and_record(X, start, goal, t, s, seg, loc, circles, rects, geom, boxes, rx, ry, beta, inv_nobst,
                      cost, best_at, fes, best):
     """:func:`batch_spline_eval_bp` of the population X (P, nd, 2) into ``cost``, then

@@ -21,8 +21,8 @@ bit the current kernel's, which the tests check on the reference vectors and on 
 of every map. A segment index at which no path of the block passes the box test is skipped after
 the (cheap, vectorised) box test alone.
 
-Compiled with ``error_model="numpy"``: a division by zero gives inf or NaN instead of a Python
-exception (the per-division checks would stop vectorisation); lanes where that can happen (a
+Compiled, like every kernel, with NumPy's error model (:mod:`rp2b.compiled`): a division by zero
+gives inf or NaN instead of a Python exception (the per-division checks would stop vectorisation); lanes where that can happen (a
 zero-length segment in the circle test) are masked out exactly as the scalar test returns early.
 No fastmath, as in :mod:`rp2b.kernels`.
 
@@ -39,14 +39,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from rp2b import kernels
+
+from .compiled import njit
 
 __all__ = ["batch_spline_eval_lanes", "score_lanes", "evaluate_lanes"]
 
 
-@njit(cache=True, error_model="numpy")
+@njit
 def score_lanes(T, pb, circles, rects, boxes, beta, inv_nobst, p0, cost, length, violation,
                 L, V, acc, ok):
     """Score the pb paths of a spline block: T (ns, >= 2 pb) holds path q's x samples in column q
@@ -164,7 +165,7 @@ def score_lanes(T, pb, circles, rects, boxes, beta, inv_nobst, p0, cost, length,
         cost[p] = L[q] * (1.0 + beta * Vq)
 
 
-@njit(cache=True)
+@njit
 def batch_spline_eval_lanes(X, start, goal, t, s, seg, loc, circles, rects, geom, boxes, rx, ry,
                             beta, inv_nobst, cost, length, violation):
     """:func:`rp2b.kernels.batch_spline_eval_bp` (same arguments, same results bit for bit) with the

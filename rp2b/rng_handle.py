@@ -27,6 +27,8 @@ from numba.core import cgutils, types
 from numba.core.extending import intrinsic
 from numba.np.random.generator_core import next_uint32
 
+from .compiled import njit
+
 __all__ = ["rng_handle", "generator_of", "HANDLE_FIELDS", "choice_without_replacement"]
 
 #: The handle's entries, in order: the members of numba's bit generator model.
@@ -73,7 +75,7 @@ def generator_of(typingctx, handle):
     return sig, codegen
 
 
-@numba.njit(cache=True)
+@njit
 def _bounded(bitgen, high):  # pragma: no cover - compiled
     """Uniform in [0, high] for 0 <= high < 2**32, as NumPy's ``random_bounded_uint64`` draws it for
     ``choice`` and ``shuffle`` (Lemire's multiply-and-reject on 32-bit draws)."""
@@ -92,7 +94,7 @@ def _bounded(bitgen, high):  # pragma: no cover - compiled
     return np.int64(m >> np.uint64(32))
 
 
-@numba.njit(cache=True)
+@njit
 def choice_without_replacement(rng, pop, size):  # pragma: no cover - compiled
     """``rng.choice(pop, size=size, replace=False)`` of a NumPy Generator, in compiled code: the
     same draws in the same order, so the same indices and the same state after (NumPy's two

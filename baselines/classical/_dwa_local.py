@@ -27,7 +27,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from rp2b.compiled import njit
 
 from ._geometry import clearance
 
@@ -55,7 +56,7 @@ def lattice(lo: float, hi: float, res: float) -> np.ndarray:
 REJECT = -1.0
 
 
-@njit(cache=True)
+@njit
 def clearance_grid(circles, rects, x0, y0, res, nx, ny):
     """(ny, nx) distances from the cell centres (x0 + (i + 0.5) res, y0 + (j + 0.5) res) to the nearest obstacle."""
     out = np.empty((ny, nx))
@@ -66,7 +67,7 @@ def clearance_grid(circles, rects, x0, y0, res, nx, ny):
     return out
 
 
-@njit(cache=True)
+@njit
 def wavefront(obstacle, i0, j0, nxw, nyw, targets):
     """Cell distance from the target cells over the window [i0, i0 + nxw) x [j0, j0 + nyw) of ``obstacle``.
 
@@ -113,7 +114,7 @@ def wavefront(obstacle, i0, j0, nxw, nyw, targets):
     return dist
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _lookup(grid, x, y, gx0, gy0, res, i0, j0):
     i = int(math.floor((x - gx0) / res)) - i0
     j = int(math.floor((y - gy0) / res)) - j0
@@ -122,7 +123,7 @@ def _lookup(grid, x, y, gx0, gy0, res, i0, j0):
     return grid[j, i]
 
 
-@njit(cache=True)
+@njit
 def score_samples(x, y, th, V, W, horizon, dt, circles, rects, bounds, inscribed, inflation, cost_scaling,
                   path_grid, goal_grid, front_grid, gx0, gy0, res, i0, j0, forward_point,
                   path_scale, goal_scale, occ_scale, align_scale, osc_flags):

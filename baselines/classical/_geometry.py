@@ -17,8 +17,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.kernels import segment_hits_circle, segment_hits_rect
 from rp2b.maps import Map, Rectangle
 
@@ -39,7 +39,7 @@ def bounds_array(m: Map) -> np.ndarray:
     return np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
 
 
-@njit(cache=True)
+@njit
 def point_free(x, y, circles, rects):
     """The point is not strictly inside any obstacle (zero point violation)."""
     for i in range(circles.shape[0]):
@@ -53,7 +53,7 @@ def point_free(x, y, circles, rects):
     return True
 
 
-@njit(cache=True)
+@njit
 def segment_free(ax, ay, bx, by, circles, rects):
     """The straight motion a -> b has zero violation under the polyline cost:
     both endpoints free and the closed segment meets no obstacle."""
@@ -68,7 +68,7 @@ def segment_free(ax, ay, bx, by, circles, rects):
     return True
 
 
-@njit(cache=True)
+@njit
 def clearance(x, y, circles, rects):
     """Distance from the point to the nearest obstacle boundary (0 inside or
     on an obstacle; +inf without obstacles)."""
@@ -88,7 +88,7 @@ def clearance(x, y, circles, rects):
     return max(best, 0.0)
 
 
-@njit(cache=True)
+@njit
 def clearance_gradient(x, y, circles, rects, out_d, out_gx, out_gy):
     """Per obstacle: distance d from the point to the obstacle and the unit
     vector pointing from the obstacle's nearest point to the point (the

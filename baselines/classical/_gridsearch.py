@@ -30,8 +30,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.grid import OccupancyGrid
 
 __all__ = ["grid_search", "GridSearchResult", "search_grid", "HEURISTICS"]
@@ -40,7 +40,7 @@ _DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
 _DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _less(f1, h1, c1, f2, h2, c2):
     if f1 != f2:
         return f1 < f2
@@ -56,7 +56,7 @@ def _less(f1, h1, c1, f2, h2, c2):
 HEURISTICS = ("euclidean", "manhattan", "octile")
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _h(dx, dy, h_kind):
     if h_kind == 0:
         return math.sqrt(float(dx ** 2 + dy ** 2))
@@ -66,7 +66,7 @@ def _h(dx, dy, h_kind):
     return float(max(ax, ay) - min(ax, ay)) + math.sqrt(2.0) * float(min(ax, ay))
 
 
-@njit(cache=True)
+@njit
 def grid_search(free, sx, sy, gx, gy, res, h_weight, max_expansions, cost, h_kind=0):
     """Search ``free`` ((ny, nx) bool) from cell (sx, sy) to (gx, gy); ``cost``
     ((ny, nx) float, >= 1) weighs each move by the mean cost of its two cells.

@@ -37,8 +37,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import Planner, PolylinePlan
 from rp2b.problem import Problem
 from rp2b.registry import register
@@ -48,7 +48,7 @@ from ._geometry import bounds_array, clearance_gradient, obstacle_arrays, segmen
 STOP_REASONS = ("goal", "iteration_cap", "local_minimum", "oscillation", "collision", "left_map")
 
 
-@njit(cache=True)
+@njit
 def apf_force(x, y, gx, gy, circles, rects, k_att, k_rep, rho0, n, d, ux, uy):
     """Total force (Fx, Fy) at (x, y); d, ux, uy are scratch arrays (one per obstacle)."""
     ex = gx - x
@@ -75,7 +75,7 @@ def apf_force(x, y, gx, gy, circles, rects, k_att, k_rep, rho0, n, d, ux, uy):
     return fx, fy
 
 
-@njit(cache=True)
+@njit
 def _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_iter):
     """A random walk of ``walk_steps`` collision-free steps from (x, y), appended to pts."""
     for _ in range(walk_steps):
@@ -96,7 +96,7 @@ def _walk(pts, k, it, x, y, circles, rects, bounds, walk_steps, walk_step, max_i
     return k, it, x, y
 
 
-@njit(cache=True)
+@njit
 def apf_run(sx, sy, gx, gy, circles, rects, bounds, step, k_att, k_rep, rho0, n, max_iter,
             force_tol, progress_window, progress_tol, revisit_radius, revisit_lag, revisit_window, revisit_limit,
             max_walks=0, walk_steps=0, walk_step=0.0, seed=0):

@@ -33,7 +33,8 @@ True
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from rp2b.compiled import njit
 
 __all__ = ["uniform_population", "clip", "clip_value", "clip_rows_inplace", "stacked_rows",
            "random_indices", "roulette", "linear_schedule"]
@@ -53,7 +54,7 @@ def clip(X: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
     return Y
 
 
-@njit(cache=True)
+@njit
 def clip_value(y, lo, hi):
     """One coordinate of :func:`clip`, for compiled kernels: NaN or below ``lo``
     becomes ``lo`` (as ``np.fmax``), above ``hi`` becomes ``hi``."""
@@ -64,7 +65,7 @@ def clip_value(y, lo, hi):
     return y
 
 
-@njit(cache=True)
+@njit
 def clip_rows_inplace(Y, lb, ub):
     """:func:`clip` of every row of Y, in place, for compiled kernels."""
     for i in range(Y.shape[0]):
@@ -72,7 +73,7 @@ def clip_rows_inplace(Y, lb, ub):
             Y[i, d] = clip_value(Y[i, d], lb[d], ub[d])
 
 
-@njit(cache=True)
+@njit
 def stacked_rows(A, B, f, order, k):
     """The rows ``order[:k]`` of the stacked array [A; B] and their costs ``f[order[:k]]``
     (``f`` over the stacked rows), without building the stack: survivor and leader
@@ -88,7 +89,7 @@ def stacked_rows(A, B, f, order, k):
     return Z, fz
 
 
-@njit(cache=True)
+@njit
 def _distinct(U: np.ndarray, pool: int, exclude_self: bool) -> np.ndarray:
     """Map uniforms U (n, k) to k distinct indices per row: a partial
     Fisher-Yates shuffle of range(pool) (row i's own index moved out of

@@ -32,8 +32,8 @@ Settings (paper Table 1): onlookers = popSize, abandon limit
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import Planner, SettingsError
 from rp2b.registry import register
 
@@ -45,7 +45,7 @@ def abc_fitness(f: np.ndarray) -> np.ndarray:
     return np.where(f >= 0, 1.0 / (1.0 + np.abs(f)), 1.0 + np.abs(f))
 
 
-@njit(cache=True)
+@njit
 def _moves(X, src, u, a, lb, ub):
     """One-coordinate moves from sources ``src``: partner k = int(u0 (P - 1)) shifted past
     the source, coordinate j = int(u1 D), phi = a (2 u2 - 1); rows clipped like ``_common.clip``."""
@@ -68,7 +68,7 @@ def _moves(X, src, u, a, lb, ub):
     return V
 
 
-@njit(cache=True)
+@njit
 def _employed(X, f, trials, V, fv):
     """Greedy replacement of the employed phase: a candidate replaces its source when
     strictly better (trial counter reset), else the source's trial counter grows."""
@@ -83,7 +83,7 @@ def _employed(X, f, trials, V, fv):
             trials[i] += 1
 
 
-@njit(cache=True)
+@njit
 def _onlookers(X, f, trials, src, V, fv):
     """Each chosen source's best candidate (least cost, the first one among equal costs,
     NaN last) replaces it when strictly better; otherwise its trial counter grows by the

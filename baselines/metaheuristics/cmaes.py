@@ -71,8 +71,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
@@ -145,7 +145,7 @@ class LinQuadBox:
         return y
 
 
-@njit(cache=True)
+@njit
 def _linquad_inplace(Y: np.ndarray, C: np.ndarray) -> None:
     """Steps 1-5 of :class:`LinQuadBox` on every entry of Y (rows x n), in place;
     C holds the per-coordinate constants (see ``LinQuadBox.__init__``). The
@@ -241,7 +241,7 @@ STOP_NAMES = ("tolfun", "tolfunhist", "tolx", "tolupsigma", "conditioncov", "noe
 TOLFUN, TOLFUNHIST, TOLX, TOLUPSIGMA, MAXCONDITION = 1e-11, 1e-12, 1e-11, 1e20, 1e14
 
 
-@njit(cache=True)
+@njit
 def _sample(m: np.ndarray, sigma: float, BDT: np.ndarray, Z: np.ndarray, Y: np.ndarray, U: np.ndarray,
             scale: np.ndarray, box: np.ndarray, X: np.ndarray) -> None:
     """For every offspring k, in place: Y[k] = B D Z[k] (``BDT`` holds (B D)^T), U[k] = m + sigma Y[k]
@@ -270,7 +270,7 @@ def _sample(m: np.ndarray, sigma: float, BDT: np.ndarray, Z: np.ndarray, Y: np.n
             X[k, i] = x
 
 
-@njit(cache=True)
+@njit
 def _ring_range(h: np.ndarray, filled: int) -> float:
     lo, hi = np.inf, -np.inf
     for i in range(filled):
@@ -279,7 +279,7 @@ def _ring_range(h: np.ndarray, filled: int) -> float:
     return hi - lo
 
 
-@njit(cache=True)
+@njit
 def _ring_median(h: np.ndarray, start: int, count: int) -> float:
     L = h.size
     t = np.empty(count)
@@ -288,7 +288,7 @@ def _ring_median(h: np.ndarray, start: int, count: int) -> float:
     return np.median(t)
 
 
-@njit(cache=True)
+@njit
 def _tell(f, Y, w, m, ps, pc, C, B, D, BDT, p, s, hist, stag_best, stag_med) -> int:
     """One generation's update from the costs ``f`` of the offspring ``Y`` (the module
     docstring), in place; returns 0 or the code of the termination criterion that fired.
@@ -413,7 +413,7 @@ WORKSPACE = (("m", "n"), ("ps", "n"), ("pc", "n"), ("D", "n"), ("scale", "n"), (
              ("p", "8"), ("s", "4"), ("hist", "Lf"), ("stag_best", "Ls"), ("stag_med", "Ls"))
 
 
-@njit(cache=True)
+@njit
 def _views(W: np.ndarray, L: np.ndarray):
     """The blocks of the workspace ``W`` (:data:`WORKSPACE`) as views; L = (n, lam, mu, Lf, Ls)."""
     n, lam, mu, lf, ls = L[0], L[1], L[2], L[3], L[4]
@@ -463,14 +463,14 @@ def workspace_size(n: int, lam: int, mu: int, lf: int, ls: int) -> int:
     return sum(size[k] for _, k in WORKSPACE)
 
 
-@njit(cache=True)
+@njit
 def _ask_ws(W: np.ndarray, L: np.ndarray, box: np.ndarray) -> None:
     """:func:`_sample` on the workspace (the normals already in its block Z)."""
     m, ps, pc, D, scale, C, B, BDT, Z, Y, U, X, f, w, p, s, hist, sb, sm = _views(W, L)
     _sample(m, s[0], BDT, Z, Y, U, scale, box, X)
 
 
-@njit(cache=True)
+@njit
 def _tell_ws(W: np.ndarray, L: np.ndarray, cost: np.ndarray) -> int:
     """:func:`_tell` on the workspace with the offspring's costs ``cost``."""
     m, ps, pc, D, scale, C, B, BDT, Z, Y, U, X, f, w, p, s, hist, sb, sm = _views(W, L)

@@ -27,8 +27,8 @@ swarm, mothers 10 % of the hens, G = 10, FL in [0.5, 0.9], population 30.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
@@ -38,13 +38,13 @@ _EPS = np.finfo(float).tiny
 _EXP_MAX = 500.0  # keeps exp() and the moves finite; any such factor already throws the move onto the bounds
 
 
-@njit(cache=True)
+@njit
 def _capped(a, cap):
     """np.minimum(a, cap) for a scalar (NaN stays NaN)."""
     return a if a != a or a <= cap else cap
 
 
-@njit(cache=True)
+@njit
 def _partners(f, u, v, R, H, mate, rank, order, rooster_pos, eps, cap):
     """Each rooster's rival k and each hen's r2, and the (capped) exponents of
     sigma2 (roosters, Eq. 2), S1 and S2 (hens, Eq. 4-5)."""
@@ -70,7 +70,7 @@ def _partners(f, u, v, R, H, mate, rank, order, rooster_pos, eps, cap):
     return k, r2, aR, a1, a2
 
 
-@njit(cache=True)
+@njit
 def _moves(X, f, R, H, C, mate, mother, k, r2, eR, e1, e2, u, Z, fl_min, fl_max, lb, ub):
     """The swarm's new positions (Eq. 1-6), clipped to the box like ``_common.clip``."""
     Y = X.copy()

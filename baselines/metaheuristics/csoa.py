@@ -33,15 +33,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
 from ._common import clip_value, linear_schedule, random_indices, uniform_population
 
 
-@njit(cache=True)
+@njit
 def _ask_moves(X, V, seek, trace, nc, cols, sgn, R, w, c, f_lo, f_hi, best_x, vmax, lb, ub):
     """One iteration's candidates: the seeking cats' copies (rows a * nc .. a * nc + nc - 1
     for seeking cat a) with coordinates ``cols`` scaled by ``f_lo`` (sign draw < 0.5) or
@@ -78,7 +78,7 @@ def _ask_moves(X, V, seek, trace, nc, cols, sgn, R, w, c, f_lo, f_hi, best_x, vm
     return out
 
 
-@njit(cache=True)
+@njit
 def _tell_update(X, f, Xb, fb, seek, trace, nc, spc, U):
     """Tracing cats take their new positions; each seeking cat moves to one of its
     candidates (its copies, plus its own position with SPC) chosen by roulette on

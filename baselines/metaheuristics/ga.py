@@ -32,15 +32,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner, SettingsError
 from rp2b.registry import register
 
 from ._common import _distinct, clip_rows_inplace, stacked_rows, uniform_population
 
 
-@njit(cache=True)
+@njit
 def _offspring(X, f, Ut, a, um, Uc, z, half, nm, n_coords, sigma, lb, ub):
     """Children and mutants of one generation, clipped like ``_common.clip``
     (NaN goes to the lower bound).

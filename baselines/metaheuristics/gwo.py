@@ -24,8 +24,8 @@ reduction), so seeded runs give the same numbers.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
@@ -35,7 +35,7 @@ from ._common import clip_value, linear_schedule, stacked_rows, uniform_populati
 __all__ = ["GWO"]
 
 
-@njit(cache=True)
+@njit
 def _hunt(leaders, leader_f, X, pool_f, order, W, R, a, lb, ub):
     """New alpha, beta, delta (the first three of ``order``, the stable argsort
     of ``pool_f`` = old leaders' then the wolves' X costs) and the wolves W moved

@@ -85,9 +85,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from planners.mode_kernels import column_mean
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
@@ -106,7 +106,7 @@ def levy_flight(rng: np.random.Generator, shape, beta: float = 1.5, scale: float
     return scale * u / np.abs(v) ** (1 / beta)
 
 
-@njit(cache=True)
+@njit
 def _hawk_move(X, i, Xr, Xm, U, limit, lb, ub, clip_dives, out):
     """The move of hawk ``i`` from the pod X with the pod's mean Xm, given its uniforms
     U[:, i] (E0, J, q, r, r1, r2, r3, r4, the random hawk), written to ``out``: the clipped new
@@ -154,7 +154,7 @@ def _hawk_move(X, i, Xr, Xm, U, limit, lb, ub, clip_dives, out):
     return e, dive
 
 
-@njit(cache=True)
+@njit
 def _hho_moves(X, Xr, Xm, U, limit, lb, ub, clip_dives=True):
     """One HHO move for every hawk from the same pod X (:func:`_hawk_move`), given the
     per-hawk uniforms U (9, n): E0, J, q, r, r1, r2, r3, r4 and the random hawk. Returns the
@@ -169,7 +169,7 @@ def _hho_moves(X, Xr, Xm, U, limit, lb, ub, clip_dives=True):
     return new, dive, E
 
 
-@njit(cache=True)
+@njit
 def _hho_advance(X, stale, Xr, U, E, limit, lb, ub, clip_dives, start, y):
     """Sequential moves (HHO.m's order): hawks ``start``, ``start + 1``, ... move one after
     another, each from the pod as it is at that moment (X_m = X.mean(axis=0) in numpy's
@@ -188,7 +188,7 @@ def _hho_advance(X, stale, Xr, U, E, limit, lb, ub, clip_dives, start, y):
     return n
 
 
-@njit(cache=True)
+@njit
 def _hho_step(X, stale, Xr, U, limit, lb, ub, clip_dives=True):
     """:func:`_hho_moves` with X_m = X.mean(axis=0) (numpy's summation order), then every
     hawk that is not diving takes its new position (and becomes stale); returns E, the
@@ -215,7 +215,7 @@ def _hho_step(X, stale, Xr, U, limit, lb, ub, clip_dives=True):
     return E, idx, Y
 
 
-@njit(cache=True)
+@njit
 def _keep_better(X, f, dive, Xb, fb):
     """Each diving hawk takes its candidate if strictly better (Eq. 10); returns the
     hawks whose candidate failed and those candidates."""

@@ -28,8 +28,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
@@ -39,7 +39,7 @@ from ._common import clip_value, linear_schedule, stacked_rows, uniform_populati
 __all__ = ["MFO"]
 
 
-@njit(cache=True)
+@njit
 def _flames_and_exponents(flames, flame_f, X, pool_f, order, n, r, a, b, two_pi):
     """The n best of flames + moths (``order`` = stable argsort of ``pool_f``),
     and the spiral's exponents b t and angles 2 pi t, t = (a - 1) r + 1."""
@@ -57,7 +57,7 @@ def _flames_and_exponents(flames, flame_f, X, pool_f, order, n, r, a, b, two_pi)
     return F, Ff, bt, ct
 
 
-@njit(cache=True)
+@njit
 def _spiral(M, F, flame_no, E, C, lb, ub):
     """Eq. (3.12): |F_j - M_i| exp(b t) cos(2 pi t) + F_j, j = min(i, flame_no - 1),
     clipped to the box like ``_common.clip`` (NaN goes to the lower bound)."""

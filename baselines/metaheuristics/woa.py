@@ -28,8 +28,8 @@ the same numbers.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from rp2b.compiled import njit
 from rp2b.planner import AskTellPlanner
 from rp2b.problem import Problem
 from rp2b.registry import register
@@ -39,7 +39,7 @@ from ._common import clip_value, linear_schedule, uniform_population
 __all__ = ["WOA"]
 
 
-@njit(cache=True)
+@njit
 def _spiral_args(U, b, two_pi):
     """The spiral's exponents b l and angles 2 pi l, l = 2 U[3] - 1 (Eq. 2.5)."""
     n = U.shape[1]
@@ -52,7 +52,7 @@ def _spiral_args(U, b, two_pi):
     return bl, cl
 
 
-@njit(cache=True)
+@njit
 def _moves(X, Xs, U, a, E, Cs, p_cut, lb, ub):
     """Every whale's move: the spiral (Eq. 2.5) when U[2] >= p_cut, otherwise
     encircling (Eq. 2.2, |A| < 1) or the search for prey around a random whale
