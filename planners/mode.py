@@ -245,24 +245,10 @@ class MODE(Planner):
         st.k = (st.k + 1) % st.MF.size
 
     def _update_probs(self, rates: np.ndarray) -> None:
-        """p = clip(rates / sum(rates), prob_min, prob_max), normalised; equal probabilities when a
-        rate is 0. On the N_OPS numbers as Python floats: the same operations in the same order as
-        NumPy's (its sum of fewer than eight numbers adds them left to right), without the
-        per-call cost of NumPy's functions on three numbers."""
-        st, s = self.state, self.settings
-        r = rates.tolist()
-        tot = 0.0
-        for v in r:
-            tot += v
-        if 0.0 in r or tot <= 0:
-            st.probs = np.full(N_OPS, 1.0 / N_OPS)
-        else:
-            lo, hi = float(s["prob_min"]), float(s["prob_max"])
-            p = [min(max(v / tot, lo), hi) for v in r]
-            tot = 0.0
-            for v in p:
-                tot += v
-            st.probs = np.array([v / tot for v in p])
+        """The operator probabilities from the rates, in place on ``state.probs``
+        (:func:`planners.mode_kernels.probs_from_rates`, the one the fused generation calls)."""
+        s = self.settings
+        _k.probs_from_rates(rates, self.state.probs, float(s["prob_min"]), float(s["prob_max"]))
 
     def _reduce_population(self) -> None:
         st = self.state

@@ -28,7 +28,7 @@ from rp2b.compiled import njit
 from rp2b.rng_handle import choice_without_replacement, generator_of, rng_handle
 
 from .mode_kernels import (cauchy_arg, cauchy_fill, cauchy_first, draw_generation_counted, make_trials,
-                           select_and_update, sort_and_draw_parameters, take)
+                           probs_from_rates, select_and_update, sort_and_draw_parameters, take)
 
 __all__ = ["generation_trials", "generation_select", "libm_transcendentals"]
 
@@ -104,33 +104,6 @@ def generation_trials(handle, X, f, ids, MF, MCR, cr_sigma, f_gamma, probs, n_ph
 
 
 @njit
-def _update_probs(rates, probs, lo, hi):  # pragma: no cover - compiled
-    """:meth:`MODE._update_probs` in place on ``probs``: Python's float arithmetic, its ``max`` and
-    ``min`` (the first argument unless the second is larger / smaller)."""
-    n = rates.size
-    tot = 0.0
-    zero = False
-    for i in range(n):
-        tot += rates[i]
-        if rates[i] == 0.0:
-            zero = True
-    if zero or tot <= 0:
-        for i in range(n):
-            probs[i] = 1.0 / n
-        return
-    p = np.empty(n)
-    for i in range(n):
-        v = rates[i] / tot
-        v = lo if lo > v else v
-        p[i] = hi if hi < v else v
-    tot = 0.0
-    for i in range(n):
-        tot += p[i]
-    for i in range(n):
-        probs[i] = p[i] / tot
-
-
-@njit
 def generation_select(handle, X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id, op_succ, update_probs,
                       probs, prob_min, prob_max, n_new, cap_new):  # pragma: no cover - compiled
     """The generation after its scoring: :func:`select_and_update` (in place on X, f, ids, MF,
@@ -141,7 +114,7 @@ def generation_select(handle, X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, n
     rates, _, A2, next_id = select_and_update(X, f, ids, U, fU, F, CR, op, MF, MCR, k, A, cap, next_id,
                                               op_succ, probs.size, update_probs)
     if update_probs:
-        _update_probs(rates, probs, prob_min, prob_max)
+        probs_from_rates(rates, probs, prob_min, prob_max)
     if n_new < X.shape[0]:
         X, f, ids = take(X, f, ids, np.argsort(f, kind="mergesort")[:n_new])
         if A2.shape[0] > cap_new:

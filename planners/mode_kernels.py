@@ -30,7 +30,7 @@ from rp2b.rng_handle import generator_of, rng_handle
 __all__ = ["pairwise_sum", "clashes", "clip_cr", "bad_f", "make_trials", "select_and_update",
            "diversity", "centroid_diversity", "column_mean", "cauchy_arg", "cauchy_fill", "take",
            "draw_parameters", "draw_distinct", "draw_generation", "clip_box", "fd_rows", "warm_up",
-           "sort_and_draw_parameters", "cauchy_first", "draw_generation_counted"]
+           "sort_and_draw_parameters", "cauchy_first", "draw_generation_counted", "probs_from_rates"]
 
 _PW_BLOCK = 128
 
@@ -395,6 +395,36 @@ def diversity(X, centre, diag):
     return pairwise_sum(norms) / N / diag
 
 
+@njit
+def probs_from_rates(rates, probs, lo, hi):  # pragma: no cover - compiled
+    """The operator probabilities from the operators' improvement rates, in place on ``probs``:
+    p = clip(rates / sum(rates), lo, hi), normalised; equal probabilities when a rate is 0 or the
+    sum is not positive. Python's float arithmetic in NumPy's order (its sum of fewer than eight
+    numbers adds them left to right), and Python's ``max`` and ``min`` (the first argument unless
+    the second is larger / smaller)."""
+    n = rates.size
+    tot = 0.0
+    zero = False
+    for i in range(n):
+        tot += rates[i]
+        if rates[i] == 0.0:
+            zero = True
+    if zero or tot <= 0:
+        for i in range(n):
+            probs[i] = 1.0 / n
+        return
+    p = np.empty(n)
+    for i in range(n):
+        v = rates[i] / tot
+        v = lo if lo > v else v
+        p[i] = hi if hi < v else v
+    tot = 0.0
+    for i in range(n):
+        tot += p[i]
+    for i in range(n):
+        probs[i] = p[i] / tot
+
+
 _warm = [False]
 
 
@@ -429,6 +459,7 @@ def warm_up() -> None:
     draw_generation(g, 4, np.full(3, 1.0 / 3.0), 1, 2, 0, 1)   # N >= 3: r1, r3 need 3 distinct rows
     sort_and_draw_parameters(g, X, v, i, v, v, 0.1)
     cauchy_first(v, 0.1, v)
+    probs_from_rates(np.ones(3), np.full(3, 1.0 / 3.0), 0.1, 0.9)
     draw_generation_counted(g, np.ones(4), np.ones(4), np.full(3, 1.0 / 3.0), 1, 2, 0, 1)
     _warm[0] = True
 

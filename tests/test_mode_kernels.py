@@ -162,3 +162,30 @@ def test_the_fused_generation_kernels_match_the_numpy_steps(block):
             assert np.array_equal(w, g)
         assert np.array_equal(got[12], want_counts) and got[12].dtype == want_counts.dtype
         assert a.bit_generator.state == b.bit_generator.state
+
+
+def _probs_numpy(rates, lo, hi):
+    """The operator probabilities as NumPy computes them: clip(rates / sum, lo, hi) / its sum, or
+    equal probabilities when a rate is 0 or the sum is not positive."""
+    r = np.asarray(rates, float)
+    tot = r.sum()
+    if (r == 0.0).any() or tot <= 0:
+        return np.full(r.size, 1.0 / r.size)
+    p = np.clip(r / tot, lo, hi)
+    return p / p.sum()
+
+
+def test_probs_from_rates_is_numpy_clip_and_normalise_bit_for_bit():
+    """The MODE core's operator probabilities (split and fused generation alike) against NumPy's
+    clip and sums (three numbers: NumPy adds them left to right), with rates of zero, equal rates,
+    a rate far above the others (the clip at prob_max) and tiny ones (the clip at prob_min)."""
+    g = np.random.default_rng(11)
+    cases = [np.array([0.0, 0.3, 0.2]), np.array([0.2, 0.2, 0.2]), np.array([0.9, 1e-9, 1e-9]),
+             np.array([-0.0, 0.5, 0.5]), np.array([1e-300, 1e-300, 2e-300])]
+    cases += [g.random(3) * 10.0 ** g.integers(-8, 3) for _ in range(2000)]
+    for rates in cases:
+        for lo, hi in ((0.1, 0.9), (0.05, 0.6), (0.0, 1.0)):
+            probs = np.full(3, -1.0)
+            _k.probs_from_rates(rates, probs, lo, hi)
+            want = _probs_numpy(rates, lo, hi)
+            assert np.array_equal(probs.view(np.int64), want.view(np.int64)), (rates, lo, hi)
