@@ -22,8 +22,15 @@ def _modules():
         pkg = importlib.import_module(top)
         yield pkg
         for info in pkgutil.walk_packages(pkg.__path__, top + "."):
-            if not info.name.endswith(".__main__"):        # the command line, run on import
+            if info.name.endswith(".__main__"):            # the command line, run on import
+                continue
+            try:
                 yield importlib.import_module(info.name)
+            except ModuleNotFoundError as e:
+                # an optional library missing from this installation (torch, on the CI's second
+                # Python): that module's kernels go unchecked here; its decorators still are, below
+                if (e.name or "").split(".")[0] in PACKAGES:
+                    raise
 
 
 def _kernels():
