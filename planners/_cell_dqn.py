@@ -76,9 +76,9 @@ def forward_cells(E, b1, W2, b2, W3, b3, rows):  # pragma: no cover - compiled
 @njit
 def _adam(p, g, m, v, lr, bc1, bc2):  # pragma: no cover - compiled
     """torch.optim.Adam's update of one flat parameter array (no weight decay, no amsgrad).
-    Compiled with NumPy's error model, as every kernel is (rp2b.compiled), so that the loop's divisions
-    carry no zero check and the loop runs on vector instructions (about 3.5x faster; IEEE division and square root round the same
-    either way). No division here can be by zero: each divisor is at least EPS, or 1 - BETA ** step
+    Compiled with NumPy's error model, as every kernel is (rp2b.compiled), so that the loop's
+    divisions carry no zero check and the loop runs on vector instructions (about 3.5x faster; IEEE
+    division and square root round the same either way). No division here can be by zero: each divisor is at least EPS, or 1 - BETA ** step
     with step >= 1."""
     for i in range(p.size):
         m[i] = BETA1 * m[i] + (1.0 - BETA1) * g[i]

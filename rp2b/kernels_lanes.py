@@ -22,8 +22,9 @@ of every map. A segment index at which no path of the block passes the box test 
 the (cheap, vectorised) box test alone.
 
 Compiled, like every kernel, with NumPy's error model (:mod:`rp2b.compiled`): a division by zero
-gives inf or NaN instead of a Python exception (the per-division checks would stop vectorisation); lanes where that can happen (a
-zero-length segment in the circle test) are masked out exactly as the scalar test returns early.
+gives inf or NaN instead of a Python exception (the per-division checks would stop vectorisation);
+lanes where that can happen (a zero-length segment in the circle test) are masked out exactly as
+the scalar test returns early.
 No fastmath, as in :mod:`rp2b.kernels`.
 
 The kernel is used by the scoring benchmark (``python -m rp2b bench --suite cost``), which prints
